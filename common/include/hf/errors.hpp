@@ -1,0 +1,18 @@
+// Error kinds shared by every executable: each maps to one exit code (DESIGN.md section 6).
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace hf {
+
+// Bad usage or a bad case: the input is wrong, nothing ran. Exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A failure while running: instability, a dead peer, an I/O error. Exit code 1.
+struct RunError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+} // namespace hf

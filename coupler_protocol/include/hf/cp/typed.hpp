@@ -1,0 +1,46 @@
+// Typed views of the messages that carry arrays (PROTOCOL.md section 6). Vectors of two components
+// are interleaved (x0, y0, x1, y1, ...), as they travel.
+#pragma once
+#include "hf/cp/message.hpp"
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hf::cp {
+
+struct Hello {
+  std::string role, name, version, capabilities;
+};
+Message to_message(const Hello& h);
+Hello hello_from(const Message& m);
+
+// The particle set, sent once by the DEM and forwarded to the LBM.
+struct ParticleSet {
+  std::vector<std::uint64_t> id;
+  std::vector<double> radius, x, v, omega;
+  std::size_t size() const { return id.size(); }
+};
+Message to_message(const ParticleSet& p, const std::string& reason = "initial");
+ParticleSet particle_set_from(const Message& m);
+
+// Particle state: orchestrator to LBM in STEP, DEM to orchestrator in RESULT.
+struct Kinematics {
+  std::vector<std::uint32_t> index;
+  std::vector<double> x, v, omega;
+  std::size_t size() const { return index.size(); }
+};
+Message to_message(const Kinematics& k, MessageType type, std::uint64_t window);
+Kinematics kinematics_from(const Message& m);
+void kinematics_from(const Message& m, Kinematics& into);
+
+// Fluid force and torque per particle: LBM to orchestrator in RESULT, orchestrator to DEM in STEP.
+struct Forces {
+  std::vector<std::uint32_t> index;
+  std::vector<double> force, torque;
+  std::size_t size() const { return index.size(); }
+};
+Message to_message(const Forces& f, MessageType type, std::uint64_t window);
+Forces forces_from(const Message& m);
+void forces_from(const Message& m, Forces& into);
+
+} // namespace hf::cp

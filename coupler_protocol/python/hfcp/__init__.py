@@ -1,0 +1,9 @@
+"""Pure-Python implementation of the hydrofrac coupling protocol (HFCP), see PROTOCOL.md."""
+from .messages import (MAJOR, MINOR, HELLO, CONFIG, STATIC, STEP, RESULT, OUTPUT, CHECKPOINT,
+                       FINISH, ERROR, FLAG_REPLY, Message, ProtocolError, VersionError, decode,
+                       encode, type_name)
+from .endpoint import SolverEndpoint, TimeoutError_
+
+__all__ = ["MAJOR", "MINOR", "HELLO", "CONFIG", "STATIC", "STEP", "RESULT", "OUTPUT",
+           "CHECKPOINT", "FINISH", "ERROR", "FLAG_REPLY", "Message", "ProtocolError",
+           "VersionError", "TimeoutError_", "SolverEndpoint", "decode", "encode", "type_name"]

@@ -1,0 +1,95 @@
+"""The Python implementation: every message type round-trips, every defect is refused."""
+import os
+import struct
+import sys
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import hfcp  # noqa: E402
+from pattern import pattern, same_bits  # noqa: E402
+
+
+def sample(type_, reply=False):
+    return hfcp.Message(type_, reply=reply, window=42,
+                        meta={"reason": "a line\nand a \\ backslash", "t": "0.1"},
+                        arrays={"x": pattern(7, 2, 3, 1),
+                                "index": np.arange(7, dtype=np.uint32),
+                                "id": np.arange(7, dtype=np.uint64),
+                                "f": np.full((7, 3), -1.5, dtype=np.float32),
+                                "mask": np.arange(7, dtype=np.uint8)})
+
+
+def error_of(frames):
+    try:
+        hfcp.decode(frames, "solver 'lbm'")
+    except hfcp.ProtocolError as e:
+        return str(e)
+    return ""
+
+
+class RoundTrip(unittest.TestCase):
+    def test_every_type_bit_for_bit(self):
+        for t in range(1, 10):
+            for reply in (False, True):
+                m = sample(t, reply)
+                d = hfcp.decode(hfcp.encode(m))
+                self.assertEqual((d.type, d.reply, d.window, d.item_count), (t, reply, 42, 7))
+                self.assertEqual(d.meta, m.meta)
+                self.assertEqual(list(d.arrays), list(m.arrays))
+                for name in m.arrays:
+                    self.assertTrue(same_bits(d.arrays[name], m.arrays[name]), name)
+
+
+class Refused(unittest.TestCase):
+    def frames(self):
+        return [bytes(f) for f in hfcp.encode(sample(hfcp.STEP))]
+
+    def test_wrong_magic(self):
+        f = self.frames()
+        f[0] = b"XFCP" + f[0][4:]
+        self.assertIn("wrong magic", error_of(f))
+
+    def test_another_major(self):
+        f = self.frames()
+        f[0] = f[0][:4] + struct.pack("<H", 2) + f[0][6:]
+        with self.assertRaises(hfcp.VersionError):
+            hfcp.decode(f)
+
+    def test_unknown_type(self):
+        f = self.frames()
+        f[0] = f[0][:8] + struct.pack("<H", 77) + f[0][10:]
+        self.assertIn("unknown message type 77", error_of(f))
+
+    def test_header_shorter_than_its_size(self):
+        f = self.frames()
+        self.assertIn("header is 30 bytes", error_of([f[0][:30]] + f[1:]))
+        f[0] = f[0][:12] + struct.pack("<I", 64) + f[0][16:]
+        self.assertIn("declares header_size 64", error_of(f))
+
+    def test_frame_count(self):
+        self.assertIn("declares 8 frames, received 7", error_of(self.frames()[:-1]))
+
+    def test_frame_size(self):
+        f = self.frames()
+        f[2] = b"t=1\n"
+        self.assertIn("metadata frame is 4 bytes", error_of(f))
+
+    def test_array_length(self):
+        f = self.frames()
+        f[3] = bytes(96)
+        self.assertIn("frame is 96 bytes, item_count 7 x 2 x float64 needs 112", error_of(f))
+
+    def test_oversized(self):
+        f = self.frames()
+        with self.assertRaisesRegex(hfcp.ProtocolError, "oversized"):
+            hfcp.decode(f, "x", max_frame_bytes=64)
+
+    def test_missing_array_named(self):
+        with self.assertRaisesRegex(hfcp.ProtocolError, "'force' is missing"):
+            hfcp.Message(hfcp.RESULT).array("force", np.float64, 2)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,202 @@
+#include "hf/cp/endpoint.hpp"
+#include "hf/cp/codec.hpp"
+#include "hf/cp/protocol_error.hpp"
+
+namespace hf::cp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+// Polls are sliced so that liveness checks run at least this often while waiting.
+constexpr Millis kPollSlice(20);
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void configure(zmq::socket_t& s) {
+  s.set(zmq::sockopt::linger, 1000);
+  s.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(kMaxFrameBytes));
+}
+
+// Receives all remaining frames of a multipart message that has started to arrive.
+void receive_rest(zmq::socket_t& s, std::vector<zmq::message_t>& frames) {
+  while (s.get(zmq::sockopt::rcvmore)) {
+    zmq::message_t f;
+    if (!s.recv(f, zmq::recv_flags::none)) throw ProtocolError("multipart message cut short");
+    frames.push_back(std::move(f));
+  }
+}
+
+void send_frames(zmq::socket_t& s, std::vector<zmq::message_t>& frames, Millis timeout,
+                 const std::string& peer, const std::string& label) {
+  s.set(zmq::sockopt::sndtimeo, static_cast<int>(timeout.count()));
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
+    zmq::send_result_t r;
+    try {
+      r = s.send(frames[i], flags);
+    } catch (const zmq::error_t& e) {
+      throw ProtocolError("sending " + label + " to " + peer + ": " + e.what());
+    }
+    if (!r)
+      throw TimeoutError("sending " + label + " to " + peer + ": no progress within " +
+                         std::to_string(timeout.count()) + " ms");
+  }
+}
+
+std::string resolve_endpoint(zmq::socket_t& s, const std::string& requested) {
+  return requested.rfind("tcp://", 0) == 0 ? s.get(zmq::sockopt::last_endpoint) : requested;
+}
+
+} // namespace
+
+OrchestratorEndpoint::OrchestratorEndpoint(const std::string& endpoint)
+    : context_(1), socket_(context_, zmq::socket_type::router) {
+  configure(socket_);
+  socket_.set(zmq::sockopt::router_mandatory, 1);
+  try {
+    socket_.bind(endpoint);
+  } catch (const zmq::error_t& e) {
+    throw hf::UsageError("cannot bind coupling endpoint '" + endpoint + "': " + e.what());
+  }
+  endpoint_ = resolve_endpoint(socket_, endpoint);
+}
+
+void OrchestratorEndpoint::send(const std::string& role, const Message& message, Millis timeout) {
+  send_encoded(role, encode(message), message.label(), timeout);
+}
+
+void OrchestratorEndpoint::send(const std::string& role, Message&& message, Millis timeout) {
+  const std::string label = message.label();
+  send_encoded(role, encode(std::move(message)), label, timeout);
+}
+
+void OrchestratorEndpoint::send_encoded(const std::string& role, std::vector<zmq::message_t> body,
+                                        const std::string& label, Millis timeout) {
+  const auto t0 = Clock::now();
+  std::vector<zmq::message_t> frames;
+  frames.reserve(body.size() + 1);
+  frames.emplace_back(role.data(), role.size());
+  for (auto& f : body) frames.push_back(std::move(f));
+  try {
+    send_frames(socket_, frames, timeout, role, label);
+  } catch (const ProtocolError&) {
+    message_seconds_ += seconds_since(t0);
+    throw;
+  }
+  message_seconds_ += seconds_since(t0);
+}
+
+Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::function<void()>& idle) {
+  const auto deadline = Clock::now() + timeout;
+  zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
+  for (;;) {
+    const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
+    if (left.count() <= 0)
+      throw TimeoutError("no message from any solver within " + std::to_string(timeout.count()) +
+                         " ms");
+    zmq::poll(&item, 1, std::min(left, kPollSlice));
+    if (item.revents & ZMQ_POLLIN) break;
+    if (idle) idle();
+  }
+  std::vector<zmq::message_t> frames;
+  zmq::message_t id;
+  if (!socket_.recv(id, zmq::recv_flags::dontwait))
+    throw ProtocolError("poll said ready, receive failed");
+  receive_rest(socket_, frames);
+  std::string role = id.to_string();
+  return Received{role, decode(frames, "solver '" + role + "'")};
+}
+
+Received OrchestratorEndpoint::receive(Millis timeout, const std::function<void()>& idle) {
+  for (auto& [role, queue] : pending_) {
+    if (queue.empty()) continue;
+    Received r{role, std::move(queue.front())};
+    queue.pop_front();
+    return r;
+  }
+  const auto t0 = Clock::now();
+  try {
+    Received r = receive_frames(timeout, idle);
+    message_seconds_ += seconds_since(t0);
+    return r;
+  } catch (...) {
+    message_seconds_ += seconds_since(t0);
+    throw;
+  }
+}
+
+Message OrchestratorEndpoint::receive_from(const std::string& role, Millis timeout,
+                                           const std::function<void()>& idle) {
+  auto& queue = pending_[role];
+  if (!queue.empty()) {
+    Message m = std::move(queue.front());
+    queue.pop_front();
+    return m;
+  }
+  const auto t0 = Clock::now();
+  const auto deadline = t0 + timeout;
+  try {
+    for (;;) {
+      const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
+      if (left.count() <= 0) throw TimeoutError("");
+      Received r = receive_frames(left, idle);
+      if (r.role == role) {
+        message_seconds_ += seconds_since(t0);
+        return std::move(r.message);
+      }
+      pending_[r.role].push_back(std::move(r.message));
+    }
+  } catch (const TimeoutError&) {
+    message_seconds_ += seconds_since(t0);
+    throw TimeoutError("solver '" + role + "' sent nothing within " +
+                       std::to_string(timeout.count()) + " ms");
+  } catch (...) {
+    message_seconds_ += seconds_since(t0);
+    throw;
+  }
+}
+
+SolverEndpoint::SolverEndpoint(const std::string& endpoint, const std::string& role)
+    : context_(1), socket_(context_, zmq::socket_type::dealer), role_(role) {
+  configure(socket_);
+  socket_.set(zmq::sockopt::routing_id, role);
+  try {
+    socket_.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    throw hf::UsageError("cannot connect to coupling endpoint '" + endpoint + "': " + e.what());
+  }
+}
+
+void SolverEndpoint::send(const Message& message, Millis timeout) {
+  auto frames = encode(message);
+  send_frames(socket_, frames, timeout, "the orchestrator", message.label());
+}
+
+void SolverEndpoint::send(Message&& message, Millis timeout) {
+  const std::string label = message.label();
+  auto frames = encode(std::move(message));
+  send_frames(socket_, frames, timeout, "the orchestrator", label);
+}
+
+Message SolverEndpoint::receive(Millis timeout) {
+  zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
+  zmq::poll(&item, 1, timeout);
+  if (!(item.revents & ZMQ_POLLIN))
+    throw TimeoutError("solver '" + role_ + "': no message from the orchestrator within " +
+                       std::to_string(timeout.count()) + " ms");
+  std::vector<zmq::message_t> frames(1);
+  if (!socket_.recv(frames[0], zmq::recv_flags::dontwait))
+    throw ProtocolError("poll said ready, receive failed");
+  receive_rest(socket_, frames);
+  return decode(frames, "the orchestrator");
+}
+
+void SolverEndpoint::send_error(const std::string& reason) noexcept {
+  try {
+    send(make_error(reason), Millis(1000));
+  } catch (...) {
+  }
+}
+
+} // namespace hf::cp

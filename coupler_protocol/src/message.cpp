@@ -1,0 +1,172 @@
+#include "hf/cp/message.hpp"
+#include "hf/cp/frame_pool.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace hf::cp {
+
+std::string type_name(std::uint16_t type) {
+  switch (static_cast<MessageType>(type)) {
+  case MessageType::Hello:
+    return "HELLO";
+  case MessageType::Config:
+    return "CONFIG";
+  case MessageType::Static:
+    return "STATIC";
+  case MessageType::Step:
+    return "STEP";
+  case MessageType::Result:
+    return "RESULT";
+  case MessageType::Output:
+    return "OUTPUT";
+  case MessageType::Checkpoint:
+    return "CHECKPOINT";
+  case MessageType::Finish:
+    return "FINISH";
+  case MessageType::Error:
+    return "ERROR";
+  }
+  return "type " + std::to_string(type);
+}
+
+bool is_known_type(std::uint16_t type) {
+  return type >= 1 && type <= 9;
+}
+
+std::size_t dtype_size(DType d) {
+  switch (d) {
+  case DType::F64:
+  case DType::I64:
+  case DType::U64:
+    return 8;
+  case DType::F32:
+  case DType::I32:
+  case DType::U32:
+    return 4;
+  case DType::U8:
+    return 1;
+  }
+  return 0;
+}
+
+std::string dtype_name(DType d) {
+  switch (d) {
+  case DType::F64:
+    return "f64";
+  case DType::F32:
+    return "f32";
+  case DType::I64:
+    return "i64";
+  case DType::I32:
+    return "i32";
+  case DType::U64:
+    return "u64";
+  case DType::U32:
+    return "u32";
+  case DType::U8:
+    return "u8";
+  }
+  return "dtype " + std::to_string(int(d));
+}
+
+bool is_known_dtype(std::uint8_t d) {
+  return d >= 1 && d <= 7;
+}
+
+std::string Message::label() const {
+  return type_name(static_cast<std::uint16_t>(type)) + (is_reply() ? "|REPLY" : "");
+}
+
+void Message::add_raw(const std::string& name, DType dtype, int components, const void* data,
+                      std::size_t bytes) {
+  if (name.empty() || name.size() > kMaxNameLength)
+    throw std::invalid_argument("array name '" + name + "' must have 1 to 24 characters");
+  if (components < 1 || components > 16)
+    throw std::invalid_argument("array '" + name + "' must have 1 to 16 components");
+  if (has_array(name)) throw std::invalid_argument("array '" + name + "' added twice");
+  const std::size_t expected = item_count * components * dtype_size(dtype);
+  if (bytes != expected)
+    throw std::invalid_argument("array '" + name + "' has " + std::to_string(bytes) +
+                                " bytes, item_count " + std::to_string(item_count) + " x " +
+                                std::to_string(components) + " x " + dtype_name(dtype) + " needs " +
+                                std::to_string(expected));
+  Array a;
+  a.name = name;
+  a.dtype = dtype;
+  a.components = static_cast<std::uint8_t>(components);
+  a.data = pooled_frame(data, bytes);
+  arrays.push_back(std::move(a));
+}
+
+bool Message::has_array(const std::string& name) const {
+  for (const Array& a : arrays)
+    if (a.name == name) return true;
+  return false;
+}
+
+const Array& Message::find_array(const std::string& name, DType dtype, int components) const {
+  for (const Array& a : arrays) {
+    if (a.name != name) continue;
+    if (a.dtype != dtype || a.components != components)
+      throw ProtocolError(label() + ": array '" + name + "' is " + dtype_name(a.dtype) + " x" +
+                          std::to_string(a.components) + ", expected " + dtype_name(dtype) + " x" +
+                          std::to_string(components));
+    return a;
+  }
+  throw ProtocolError(label() + ": required array '" + name + "' is missing");
+}
+
+void Message::set(const std::string& key, double value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", value);
+  meta[key] = buf;
+}
+
+void Message::set(const std::string& key, std::int64_t value) {
+  meta[key] = std::to_string(value);
+}
+
+const std::string& Message::text(const std::string& key) const {
+  auto it = meta.find(key);
+  if (it == meta.end()) throw ProtocolError(label() + ": required key '" + key + "' is missing");
+  return it->second;
+}
+
+double Message::number(const std::string& key) const {
+  const std::string& s = text(key);
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || errno == ERANGE)
+    throw ProtocolError(label() + ": key '" + key + "' = '" + s + "' is not a number");
+  return v;
+}
+
+std::int64_t Message::integer(const std::string& key) const {
+  const std::string& s = text(key);
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno == ERANGE)
+    throw ProtocolError(label() + ": key '" + key + "' = '" + s + "' is not an integer");
+  return v;
+}
+
+Message make_message(MessageType type, bool reply, std::uint64_t window) {
+  Message m;
+  m.type = type;
+  m.flags = reply ? kFlagReply : 0;
+  m.window = window;
+  return m;
+}
+
+Message make_error(const std::string& reason) {
+  Message m = make_message(MessageType::Error);
+  m.set("reason", reason);
+  return m;
+}
+
+} // namespace hf::cp

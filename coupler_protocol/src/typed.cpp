@@ -1,0 +1,80 @@
+#include "hf/cp/typed.hpp"
+#include "hf/cp/protocol_error.hpp"
+
+namespace hf::cp {
+
+Message to_message(const Hello& h) {
+  Message m = make_message(MessageType::Hello);
+  m.set("role", h.role);
+  m.set("name", h.name);
+  m.set("version", h.version);
+  m.set("capabilities", h.capabilities);
+  return m;
+}
+
+Hello hello_from(const Message& m) {
+  return Hello{m.text("role"), m.text("name"), m.text("version"), m.text("capabilities")};
+}
+
+Message to_message(const ParticleSet& p, const std::string& reason) {
+  Message m = make_message(MessageType::Static);
+  m.item_count = p.size();
+  m.set("reason", reason);
+  m.add_array("id", 1, p.id);
+  m.add_array("radius", 1, p.radius);
+  m.add_array("x", 2, p.x);
+  m.add_array("v", 2, p.v);
+  m.add_array("omega", 1, p.omega);
+  return m;
+}
+
+ParticleSet particle_set_from(const Message& m) {
+  return ParticleSet{m.array<std::uint64_t>("id", 1), m.array<double>("radius", 1),
+                     m.array<double>("x", 2), m.array<double>("v", 2), m.array<double>("omega", 1)};
+}
+
+Message to_message(const Kinematics& k, MessageType type, std::uint64_t window) {
+  Message m = make_message(type, false, window);
+  m.item_count = k.size();
+  m.add_array("index", 1, k.index);
+  m.add_array("x", 2, k.x);
+  m.add_array("v", 2, k.v);
+  m.add_array("omega", 1, k.omega);
+  return m;
+}
+
+Kinematics kinematics_from(const Message& m) {
+  Kinematics k;
+  kinematics_from(m, k);
+  return k;
+}
+
+void kinematics_from(const Message& m, Kinematics& into) {
+  m.array_into("index", 1, into.index);
+  m.array_into("x", 2, into.x);
+  m.array_into("v", 2, into.v);
+  m.array_into("omega", 1, into.omega);
+}
+
+Message to_message(const Forces& f, MessageType type, std::uint64_t window) {
+  Message m = make_message(type, false, window);
+  m.item_count = f.size();
+  m.add_array("index", 1, f.index);
+  m.add_array("force", 2, f.force);
+  m.add_array("torque", 1, f.torque);
+  return m;
+}
+
+Forces forces_from(const Message& m) {
+  Forces f;
+  forces_from(m, f);
+  return f;
+}
+
+void forces_from(const Message& m, Forces& into) {
+  m.array_into("index", 1, into.index);
+  m.array_into("force", 2, into.force);
+  m.array_into("torque", 1, into.torque);
+}
+
+} // namespace hf::cp

@@ -1,0 +1,1 @@
+# dem_solver: library and executable

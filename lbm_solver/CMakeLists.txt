@@ -1,0 +1,1 @@
+# lbm_solver: library and executable

@@ -1,0 +1,181 @@
+// Encode/decode of every message type, and each defect refused with an error that names it.
+#include "hf/cp/codec.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include "hf/cp/typed.hpp"
+#include "pattern.hpp"
+#include <gtest/gtest.h>
+
+using namespace hf::cp;
+using hf::cp::test::pattern;
+using hf::cp::test::same_bits;
+
+namespace {
+
+Message full_message(MessageType type, bool reply) {
+  Message m = make_message(type, reply, 42);
+  m.item_count = 7;
+  m.set("reason", "a line\nand a \\ backslash");
+  m.set("t", 0.1);
+  m.add_array("x", 2, pattern(7, 2, 3, 1));
+  m.add_array("index", 1, std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 0xffffffffu});
+  m.add_array("id", 1, std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6, ~0ull});
+  m.add_array("f", 3, std::vector<float>(21, -1.5f));
+  m.add_array("i", 1, std::vector<std::int32_t>{-1, 2, -3, 4, -5, 6, -7});
+  m.add_array("j", 1, std::vector<std::int64_t>{-1, 2, -3, 4, -5, 6, -7});
+  m.add_array("mask", 1, std::vector<std::uint8_t>{0, 1, 2, 3, 4, 5, 255});
+  return m;
+}
+
+// Frames as a peer would receive them (copies, so a test may corrupt them).
+std::vector<zmq::message_t> frames_of(const Message& m) {
+  return encode(m);
+}
+
+std::string decode_error(std::vector<zmq::message_t>& frames) {
+  try {
+    decode(frames, "solver 'lbm'");
+  } catch (const ProtocolError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void put_u32(zmq::message_t& f, std::size_t at, std::uint32_t v) {
+  std::memcpy(static_cast<unsigned char*>(f.data()) + at, &v, 4);
+}
+
+} // namespace
+
+class EveryType : public ::testing::TestWithParam<int> {};
+
+TEST_P(EveryType, SurvivesEncodeDecodeBitForBit) {
+  for (bool reply : {false, true}) {
+    const Message in = full_message(static_cast<MessageType>(GetParam()), reply);
+    auto frames = frames_of(in);
+    const Message out = decode(frames, "test");
+    EXPECT_EQ(out.type, in.type);
+    EXPECT_EQ(out.flags, in.flags);
+    EXPECT_EQ(out.window, 42u);
+    EXPECT_EQ(out.item_count, 7u);
+    EXPECT_EQ(out.meta, in.meta);
+    ASSERT_EQ(out.arrays.size(), in.arrays.size());
+    for (std::size_t j = 0; j < in.arrays.size(); ++j) {
+      EXPECT_EQ(out.arrays[j].name, in.arrays[j].name);
+      EXPECT_EQ(out.arrays[j].dtype, in.arrays[j].dtype);
+      EXPECT_EQ(out.arrays[j].components, in.arrays[j].components);
+      EXPECT_TRUE(out.arrays[j].data == in.arrays[j].data) << in.arrays[j].name;
+    }
+    EXPECT_TRUE(same_bits(out.array<double>("x", 2), pattern(7, 2, 3, 1)));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Messages, EveryType, ::testing::Range(1, 10));
+
+TEST(Codec, TypedMessagesRoundTrip) {
+  Kinematics k{{0, 2}, {1, 2, 3, 4}, {-0.0, 5e-324, 1e308, -1}, {0.5, -0.5}};
+  auto frames = encode(to_message(k, MessageType::Step, 9));
+  Kinematics back = kinematics_from(decode(frames, "test"));
+  EXPECT_EQ(back.index, k.index);
+  EXPECT_TRUE(same_bits(back.x, k.x) && same_bits(back.v, k.v) && same_bits(back.omega, k.omega));
+  Hello h{"dem", "dem_solver", "0.1.0", "parallel"};
+  auto hf = encode(to_message(h));
+  Hello hb = hello_from(decode(hf, "test"));
+  EXPECT_EQ(hb.role, "dem");
+  EXPECT_EQ(hb.capabilities, "parallel");
+}
+
+TEST(Refused, WrongMagic) {
+  auto frames = frames_of(full_message(MessageType::Step, false));
+  static_cast<char*>(frames[0].data())[0] = 'X';
+  EXPECT_NE(decode_error(frames).find("wrong magic"), std::string::npos) << decode_error(frames);
+}
+
+TEST(Refused, AnotherMajorVersion) {
+  auto frames = frames_of(full_message(MessageType::Hello, false));
+  const std::uint16_t major = 2;
+  std::memcpy(static_cast<char*>(frames[0].data()) + 4, &major, 2);
+  try {
+    decode(frames, "solver 'dem'");
+    FAIL() << "a major-2 message was accepted";
+  } catch (const VersionError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 2.0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("solver 'dem'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Refused, UnknownMessageType) {
+  auto frames = frames_of(full_message(MessageType::Step, false));
+  const std::uint16_t type = 77;
+  std::memcpy(static_cast<char*>(frames[0].data()) + 8, &type, 2);
+  EXPECT_NE(decode_error(frames).find("unknown message type 77"), std::string::npos);
+}
+
+TEST(Refused, HeaderShorterThanItsSize) {
+  auto frames = frames_of(full_message(MessageType::Step, false));
+  zmq::message_t shorter(frames[0].data(), 30);
+  frames[0] = std::move(shorter);
+  EXPECT_NE(decode_error(frames).find("header is 30 bytes"), std::string::npos);
+  auto frames2 = frames_of(full_message(MessageType::Step, false));
+  put_u32(frames2[0], 12, 64);
+  EXPECT_NE(decode_error(frames2).find("declares header_size 64"), std::string::npos);
+}
+
+TEST(Refused, FrameCountDisagreesWithHeader) {
+  auto frames = frames_of(full_message(MessageType::Step, false));
+  frames.pop_back();
+  const std::string e = decode_error(frames);
+  EXPECT_NE(e.find("declares 10 frames, received 9"), std::string::npos) << e;
+  EXPECT_NE(e.find("STEP"), std::string::npos) << e;
+  EXPECT_NE(e.find("solver 'lbm'"), std::string::npos) << e;
+}
+
+TEST(Refused, FrameSizeDisagreesWithHeader) {
+  auto frames = frames_of(full_message(MessageType::Result, false));
+  frames[2] = zmq::message_t(std::string("t=1\n"));
+  EXPECT_NE(decode_error(frames).find("metadata frame is 4 bytes"), std::string::npos);
+  auto frames2 = frames_of(full_message(MessageType::Result, false));
+  frames2[1] = zmq::message_t(std::string(31, '\0'));
+  EXPECT_NE(decode_error(frames2).find("manifest frame is 31 bytes"), std::string::npos);
+}
+
+TEST(Refused, ArrayLengthDisagreesWithItemCount) {
+  auto frames = frames_of(full_message(MessageType::Step, false));
+  frames[3] = zmq::message_t(std::string(8 * 2 * 6, '\0'));
+  const std::string e = decode_error(frames);
+  EXPECT_NE(e.find("array 0 'x': frame is 96 bytes, item_count 7 x 2 x f64 needs 112"),
+            std::string::npos)
+      << e;
+}
+
+TEST(Refused, OversizedFrame) {
+  Message m = make_message(MessageType::Step);
+  m.item_count = 1000;
+  m.add_array("x", 2, std::vector<double>(2000));
+  auto frames = encode(m);
+  try {
+    decode(frames, "solver 'lbm'", 1024);
+    FAIL() << "an oversized frame was accepted";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 3 is oversized (16000 bytes, limit 1024)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Refused, MissingArrayOrKeyIsNamed) {
+  Message m = make_message(MessageType::Result);
+  try {
+    forces_from(m);
+    FAIL();
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("required array 'index' is missing"), std::string::npos);
+  }
+  EXPECT_THROW(m.number("t"), ProtocolError);
+}
+
+TEST(Refused, MalformedMetadata) {
+  EXPECT_THROW(decode_meta("novalue\n"), ProtocolError);
+  EXPECT_THROW(decode_meta("k=bad \\x escape\n"), ProtocolError);
+  EXPECT_THROW(decode_meta("k=1\nk=2\n"), ProtocolError);
+  EXPECT_EQ(decode_meta("a=1\\nb\\\\\nc=").at("a"), "1\nb\\");
+}

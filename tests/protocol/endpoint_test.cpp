@@ -1,0 +1,75 @@
+// Deadlines: every wait ends with an error soon after its deadline.
+#include "hf/cp/endpoint.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+using namespace hf::cp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+std::string ipc_endpoint(const std::string& tag) {
+  return "ipc:///tmp/hfcp_test_" + tag + "_" + std::to_string(::getpid());
+}
+double elapsed_ms(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+} // namespace
+
+// Margin: 100 ms past a 300 ms deadline, generous for a shared 2-core machine.
+TEST(Deadline, OrchestratorReceiveTimesOut) {
+  OrchestratorEndpoint orch(ipc_endpoint("orch"));
+  const auto t0 = Clock::now();
+  EXPECT_THROW(orch.receive(Millis(300)), TimeoutError);
+  EXPECT_GE(elapsed_ms(t0), 299.0);
+  EXPECT_LT(elapsed_ms(t0), 400.0);
+}
+
+TEST(Deadline, ReceiveFromNamesTheSilentSolver) {
+  OrchestratorEndpoint orch("tcp://127.0.0.1:0");
+  const auto t0 = Clock::now();
+  try {
+    orch.receive_from("dem", Millis(200));
+    FAIL();
+  } catch (const TimeoutError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver 'dem' sent nothing within 200 ms"),
+              std::string::npos);
+  }
+  EXPECT_LT(elapsed_ms(t0), 300.0);
+}
+
+TEST(Deadline, IdleHookRunsWhileWaitingAndMayAbort) {
+  OrchestratorEndpoint orch(ipc_endpoint("idle"));
+  int calls = 0;
+  auto idle = [&] {
+    if (++calls == 3) throw hf::RunError("child died");
+  };
+  EXPECT_THROW(orch.receive(Millis(5000), idle), hf::RunError);
+  EXPECT_EQ(calls, 3);
+}
+
+TEST(Deadline, SolverReceiveTimesOut) {
+  SolverEndpoint solver(ipc_endpoint("nobody"), "lbm");
+  const auto t0 = Clock::now();
+  EXPECT_THROW(solver.receive(Millis(250)), TimeoutError);
+  EXPECT_LT(elapsed_ms(t0), 350.0);
+}
+
+TEST(Deadline, SendToAnUnknownRoleFailsAtOnce) {
+  OrchestratorEndpoint orch(ipc_endpoint("unknown"));
+  EXPECT_THROW(orch.send("dem", make_message(MessageType::Finish)), ProtocolError);
+}
+
+TEST(Endpoint, MessagesFromAnotherRoleWaitInTheQueue) {
+  OrchestratorEndpoint orch("tcp://127.0.0.1:0");
+  SolverEndpoint dem(orch.endpoint(), "dem");
+  SolverEndpoint lbm(orch.endpoint(), "lbm");
+  dem.send(make_message(MessageType::Hello));
+  // The DEM's HELLO arrives first; asking for the LBM's keeps it queued.
+  Received first = orch.receive(Millis(2000));
+  EXPECT_EQ(first.role, "dem");
+  dem.send(make_message(MessageType::Result, false, 1));
+  lbm.send(make_message(MessageType::Result, false, 2));
+  EXPECT_EQ(orch.receive_from("lbm", Millis(2000)).window, 2u);
+  EXPECT_EQ(orch.receive_from("dem", Millis(2000)).window, 1u);
+}
