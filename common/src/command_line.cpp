@@ -1,0 +1,92 @@
+#include "hf/command_line.hpp"
+#include "hf/errors.hpp"
+#include "hf/version.hpp"
+#include <algorithm>
+#include <cstdlib>
+#include <iostream>
+
+namespace hf {
+
+std::string version_text() {
+  return std::string(HF_VERSION) + " (git " + HF_GIT_HASH + ")";
+}
+
+CommandLine parse_command_line(int argc, char** argv, const CommandLineSpec& spec) {
+  CommandLine cl;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto usage_error = [&](const std::string& what) {
+    throw UsageError(what + "\nusage: " + spec.program + " " + spec.usage + "\n(" + spec.program +
+                     " --help for more)");
+  };
+  std::size_t i = 0;
+  if (!args.empty() && std::find(spec.subcommands.begin(), spec.subcommands.end(), args[0]) !=
+                           spec.subcommands.end()) {
+    cl.subcommand = args[0];
+    i = 1;
+  }
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](const std::string& flag) -> std::string {
+      if (i + 1 >= args.size()) usage_error(flag + " needs a value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout
+          << "usage: " << spec.program << " " << spec.usage << "\n\n"
+          << spec.description << "\n\noptions:\n"
+          << "  --set SECTION.KEY=VALUE  override a case value (repeatable)\n"
+          << "  --check                  read and validate the case, print the derived quantities, "
+             "exit\n"
+          << (spec.allow_connect
+                  ? "  --connect ENDPOINT       run as a coupled participant (ipc:// or tcp://)\n"
+                  : "")
+          << (spec.allow_attach ? "  --attach                 wait for solvers started elsewhere "
+                                  "instead of launching them\n"
+                                : "")
+          << "  --version                print the version\n  --help                   this text\n"
+          << "\nexit codes: 0 done, 1 run-time failure, 2 bad usage or bad case\n";
+      std::exit(0);
+    } else if (a == "--version") {
+      std::cout << spec.program << " " << version_text() << "\n";
+      std::exit(0);
+    } else if (a == "--set") {
+      cl.overrides.push_back(value("--set"));
+    } else if (a.rfind("--set=", 0) == 0) {
+      cl.overrides.push_back(a.substr(6));
+    } else if (a == "--check") {
+      cl.check = true;
+    } else if (a == "--connect" && spec.allow_connect) {
+      cl.connect = value("--connect");
+    } else if (a == "--attach" && spec.allow_attach) {
+      cl.attach = true;
+    } else if (!cl.subcommand.empty() && a.rfind("--", 0) == 0) {
+      cl.options.push_back(a.find('=') == std::string::npos ? a.substr(2) + "=" + value(a)
+                                                            : a.substr(2));
+    } else if (a.rfind("-", 0) == 0) {
+      usage_error("unknown option " + a);
+    } else {
+      cl.positional.push_back(a);
+    }
+  }
+  if (cl.subcommand.empty() && cl.connect.empty() && cl.positional.size() != 1)
+    usage_error(cl.positional.empty() ? "no case file given" : "more than one case file given");
+  if (!cl.connect.empty() && !cl.positional.empty()) usage_error("--connect takes no case file");
+  return cl;
+}
+
+int run_main(const std::string& program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::cerr << program << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const RunError& e) {
+    std::cerr << program << ": run failed: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": run failed: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+} // namespace hf

@@ -1,0 +1,116 @@
+#include "hf/xdmf.hpp"
+#include "hf/errors.hpp"
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace hf {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
+std::string time_tag(double time) {
+  return std::isnan(time) ? "" : "  <Time Value=\"" + num(time) + "\"/>\n";
+}
+
+std::string attributes_xml(const std::vector<XdmfAttribute>& attributes, const std::string& dims) {
+  std::ostringstream s;
+  for (const auto& a : attributes) {
+    const bool vec = a.components > 1;
+    s << "  <Attribute Name=\"" << a.name << "\" AttributeType=\"" << (vec ? "Vector" : "Scalar")
+      << "\" Center=\"" << (a.cell ? "Cell" : "Node") << "\">\n"
+      << "    <DataItem Dimensions=\"" << dims << (vec ? " " + std::to_string(a.components) : "")
+      << "\" NumberType=\"" << a.number_type << "\" Precision=\"" << a.precision
+      << "\" Format=\"HDF\">" << a.dataset << "</DataItem>\n  </Attribute>\n";
+  }
+  return s.str();
+}
+
+} // namespace
+
+std::string lattice_grid(const std::string& name, std::size_t nx, std::size_t ny, double dx,
+                         double x0, double y0, const std::vector<XdmfAttribute>& attributes,
+                         double time) {
+  const std::string dims = "1 " + std::to_string(ny) + " " + std::to_string(nx);
+  std::ostringstream s;
+  s << "<Grid Name=\"" << name << "\" GridType=\"Uniform\">\n"
+    << time_tag(time) << "  <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << dims
+    << "\"/>\n"
+    << "  <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+    << "    <DataItem Name=\"Origin\" Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+       "Format=\"XML\">"
+    << num(-0.5 * dx) << " " << num(y0) << " " << num(x0) << "</DataItem>\n"
+    << "    <DataItem Name=\"Spacing\" Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+       "Format=\"XML\">"
+    << num(dx) << " " << num(dx) << " " << num(dx) << "</DataItem>\n"
+    << "  </Geometry>\n"
+    << attributes_xml(attributes, dims) << "</Grid>\n";
+  return s.str();
+}
+
+std::string points_grid(const std::string& name, std::size_t n, const std::string& xy,
+                        const std::string& conn, const std::vector<XdmfAttribute>& attributes,
+                        double time) {
+  const std::string ns = std::to_string(n);
+  std::ostringstream s;
+  s << "<Grid Name=\"" << name << "\" GridType=\"Uniform\">\n"
+    << time_tag(time) << "  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << ns
+    << "\" NodesPerElement=\"1\">\n"
+    << "    <DataItem Dimensions=\"" << ns
+    << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << conn
+    << "</DataItem>\n  </Topology>\n"
+    << "  <Geometry GeometryType=\"XY\">\n    <DataItem Dimensions=\"" << ns
+    << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << xy
+    << "</DataItem>\n  </Geometry>\n"
+    << attributes_xml(attributes, ns) << "</Grid>\n";
+  return s.str();
+}
+
+std::string polyline_grid(const std::string& name, std::size_t n, std::size_t lines,
+                          const std::string& xy, const std::string& pairs,
+                          const std::vector<XdmfAttribute>& attributes, double time) {
+  const std::string ns = std::to_string(n), ls = std::to_string(lines);
+  std::ostringstream s;
+  s << "<Grid Name=\"" << name << "\" GridType=\"Uniform\">\n"
+    << time_tag(time) << "  <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << ls
+    << "\" NodesPerElement=\"2\">\n"
+    << "    <DataItem Dimensions=\"" << ls
+    << " 2\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << pairs
+    << "</DataItem>\n  </Topology>\n"
+    << "  <Geometry GeometryType=\"XY\">\n    <DataItem Dimensions=\"" << ns
+    << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << xy
+    << "</DataItem>\n  </Geometry>\n"
+    << attributes_xml(attributes, ls) << "</Grid>\n";
+  return s.str();
+}
+
+std::string spatial_collection(const std::string& name, const std::vector<std::string>& grids,
+                               double time) {
+  std::string s = "<Grid Name=\"" + name +
+                  "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n" + time_tag(time);
+  for (const auto& g : grids) s += g;
+  return s + "</Grid>\n";
+}
+
+void write_xdmf(const std::string& path, const std::string& name,
+                const std::vector<std::string>& steps) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf "
+           "Version=\"2.0\">\n"
+        << "<Domain>\n<Grid Name=\"" << name
+        << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& s : steps) out << s;
+    out << "</Grid>\n</Domain>\n</Xdmf>\n";
+    if (!out) throw RunError(tmp + ": cannot write the XDMF file");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw RunError(path + ": cannot replace the XDMF file");
+}
+
+} // namespace hf

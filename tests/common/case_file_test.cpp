@@ -1,0 +1,105 @@
+// Case reading: every defect refused with the file, line and reason.
+#include "hf/case_file.hpp"
+#include "hf/errors.hpp"
+#include <gtest/gtest.h>
+
+using namespace hf;
+
+namespace {
+
+Schema lbm_schema() {
+  Schema s;
+  s.name = "lbm";
+  s.params = {Param::real("tau", "1", "BGK relaxation time").def("0.8").above(0.5),
+              Param::integer("nx", "lattice nodes along x").at_least(3),
+              Param::text("collision", "collision operator", {"bgk", "trt"}).def("\"bgk\""),
+              Param::boolean("float", "single precision").def("false"),
+              Param::reals("origin", "m", "lower-left corner", 2).def("[0.0, 0.0]")};
+  s.tables = {"injection"};
+  s.table_arrays = {"disc"};
+  return s;
+}
+
+Schema disc_schema() {
+  Schema s;
+  s.name = "lbm.disc";
+  s.params = {Param::real("radius", "m", "disc radius").above(0)};
+  return s;
+}
+
+std::string error_of(const std::string& text, std::vector<std::string> overrides = {}) {
+  try {
+    CaseFile c = CaseFile::from_text(text, "case.toml", overrides);
+    c.allow_sections({"lbm", "dem", "coupling", "output"});
+    Section s = c.section("lbm", lbm_schema());
+    for (auto& d : s.table_array("disc", disc_schema())) d.real("radius");
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST(CaseFile, ReadsValuesAndDefaults) {
+  CaseFile c = CaseFile::from_text(
+      "[lbm]\nnx = 64\ncollision = \"trt\"\n[[lbm.disc]]\nradius = 2\n", "case.toml");
+  Section s = c.section("lbm", lbm_schema());
+  EXPECT_EQ(s.integer("nx"), 64);
+  EXPECT_DOUBLE_EQ(s.real("tau"), 0.8);
+  EXPECT_EQ(s.text("collision"), "trt");
+  EXPECT_FALSE(s.flag("float"));
+  EXPECT_EQ(s.reals("origin"), (std::vector<double>{0.0, 0.0}));
+  EXPECT_FALSE(s.given("tau"));
+  auto discs = s.table_array("disc", disc_schema());
+  ASSERT_EQ(discs.size(), 1u);
+  EXPECT_DOUBLE_EQ(discs[0].real("radius"), 2.0);
+}
+
+TEST(CaseFile, UnknownKeyNamesLineAndSuggests) {
+  const std::string e = error_of("[lbm]\nnx = 64\ntua = 0.9\n");
+  EXPECT_NE(e.find("case.toml:3: [lbm] tua unknown key (did you mean 'tau'?)"), std::string::npos)
+      << e;
+}
+
+TEST(CaseFile, OutOfRangeNamesRangeAndDoc) {
+  const std::string e = error_of("[lbm]\nnx = 64\n\ntau = 0.5\n");
+  EXPECT_NE(e.find("case.toml:4: [lbm] tau = 0.5 is out of range (0.5, inf) (BGK relaxation time)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CaseFile, WrongTypeAndChoice) {
+  EXPECT_NE(error_of("[lbm]\nnx = 6.5\n").find("nx must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("[lbm]\nnx = 8\ncollision = \"mrt\"\n").find("is not one of: bgk, trt"),
+            std::string::npos);
+  EXPECT_NE(error_of("[lbm]\nnx = 8\norigin = [1]\n").find("must have 2 numbers"),
+            std::string::npos);
+}
+
+TEST(CaseFile, MissingRequiredKey) {
+  EXPECT_NE(error_of("[lbm]\ntau = 0.7\n").find("missing required key 'nx'"), std::string::npos);
+}
+
+TEST(CaseFile, NestedTableChecked) {
+  const std::string e = error_of("[lbm]\nnx = 8\n[[lbm.disc]]\nradius = -1\n");
+  EXPECT_NE(e.find("case.toml:4: [lbm.disc] radius = -1 is out of range"), std::string::npos) << e;
+}
+
+TEST(CaseFile, UnknownSectionAndSyntaxError) {
+  EXPECT_NE(error_of("[lbn]\nnx = 8\n").find("unknown section or top-level key 'lbn'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[lbm\nnx = 8\n").find("not valid TOML"), std::string::npos);
+}
+
+TEST(CaseFile, OverridesApplyAndAreNamedInErrors) {
+  CaseFile c =
+      CaseFile::from_text("[lbm]\nnx = 64\n", "case.toml", {"lbm.tau=0.9", "lbm.collision=trt"});
+  Section s = c.section("lbm", lbm_schema());
+  EXPECT_DOUBLE_EQ(s.real("tau"), 0.9);
+  EXPECT_EQ(s.text("collision"), "trt");
+  const std::string e = error_of("[lbm]\nnx = 64\n", {"lbm.tau=0.2"});
+  EXPECT_NE(e.find("--set lbm.tau=0.2: [lbm] tau = 0.2 is out of range"), std::string::npos) << e;
+  EXPECT_NE(error_of("[lbm]\nnx = 64\n", {"lbm.tau"}).find("expected section.key=value"),
+            std::string::npos);
+}

@@ -1,0 +1,80 @@
+// HDF5 and XDMF output: what is written reads back, and the .xmf on disk is always whole.
+#include "hf/errors.hpp"
+#include "hf/h5_file.hpp"
+#include "hf/xdmf.hpp"
+#include <fstream>
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sstream>
+#include <unistd.h>
+
+using namespace hf;
+
+namespace {
+std::string temp_path(const std::string& name) {
+  return "/tmp/hf_output_test_" + std::to_string(::getpid()) + "_" + name;
+}
+} // namespace
+
+TEST(H5File, WritesGroupsDatasetsAndAttributesThatReadBack) {
+  const std::string path = temp_path("a.h5");
+  {
+    H5File f = H5File::create(path);
+    f.attribute("/", "solver", std::string("test"));
+    const std::vector<double> rho = {1, 2, 3, 4, 5, 6};
+    f.write("/fields/00000010/rho", {2, 3}, rho.data());
+    f.attribute("/fields/00000010", "time", 0.25);
+    f.close();
+  }
+  {
+    // Appending after a close keeps what was there.
+    H5File f = H5File::append(path);
+    const std::vector<std::uint8_t> kind = {0, 1, 2};
+    f.write("/fields/00000020/kind", {3}, kind.data());
+  }
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  std::vector<double> back(6);
+  const hid_t set = H5Dopen2(file, "/fields/00000010/rho", H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, back.data());
+  H5Dclose(set);
+  EXPECT_EQ(back, (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  EXPECT_GT(H5Lexists(file, "/fields/00000020", H5P_DEFAULT), 0);
+  double t = 0;
+  const hid_t attr = H5Aopen_by_name(file, "/fields/00000010", "time", H5P_DEFAULT, H5P_DEFAULT);
+  H5Aread(attr, H5T_NATIVE_DOUBLE, &t);
+  H5Aclose(attr);
+  EXPECT_EQ(t, 0.25);
+  H5Fclose(file);
+  std::remove(path.c_str());
+}
+
+TEST(H5File, CannotCreateInAMissingFolderIsARunError) {
+  EXPECT_THROW(H5File::create("/nonexistent-folder/x.h5"), RunError);
+}
+
+TEST(Xdmf, LatticeIsAOneLayer3DCoRectMeshAndTheFileIsReplacedWhole) {
+  const std::string g = lattice_grid(
+      "lbm_00000010", 40, 20, 0.001, 0.0005, 0.0005,
+      {{"rho", "lbm.h5:/fields/00000010/rho"}, {"u", "lbm.h5:/fields/00000010/u", 3}}, 0.01);
+  EXPECT_NE(g.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"1 20 40\""), std::string::npos);
+  EXPECT_NE(g.find("Dimensions=\"1 20 40 3\""), std::string::npos);
+  EXPECT_NE(g.find(">-0.0005 0.0005 0.0005<"), std::string::npos);
+  const std::string p = points_grid("particles", 30, "dem.h5:/x", "dem.h5:/conn", {}, NAN);
+  EXPECT_NE(p.find("NumberOfElements=\"30\" NodesPerElement=\"1\""), std::string::npos);
+  const std::string path = temp_path("a.xmf");
+  write_xdmf(path, "lbm", {g});
+  write_xdmf(path, "lbm", {g, g});
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  const std::string text = s.str();
+  EXPECT_EQ(text.rfind("</Xdmf>\n"), text.size() - 8);
+  std::size_t grids = 0;
+  for (std::size_t at = 0; (at = text.find("<Grid Name=\"lbm_00000010\"", at)) != std::string::npos;
+       ++at)
+    ++grids;
+  EXPECT_EQ(grids, 2u);
+  std::remove(path.c_str());
+}
