@@ -44,6 +44,17 @@ void send_frames(zmq::socket_t& s, std::vector<zmq::message_t>& frames, Millis t
   }
 }
 
+// One poll; a signal (Ctrl-C, handled by the caller) counts as a poll that saw nothing.
+bool poll_once(zmq::pollitem_t& item, Millis timeout) {
+  item.revents = 0;
+  try {
+    zmq::poll(&item, 1, timeout);
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+  }
+  return (item.revents & ZMQ_POLLIN) != 0;
+}
+
 std::string resolve_endpoint(zmq::socket_t& s, const std::string& requested) {
   return requested.rfind("tcp://", 0) == 0 ? s.get(zmq::sockopt::last_endpoint) : requested;
 }
@@ -95,7 +106,7 @@ Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::functio
     if (left.count() <= 0)
       throw TimeoutError("no message from any solver within " + std::to_string(timeout.count()) +
                          " ms");
-    zmq::poll(&item, 1, std::min(left, kPollSlice));
+    poll_once(item, std::min(left, kPollSlice));
     if (item.revents & ZMQ_POLLIN) break;
     if (idle) idle();
   }
@@ -105,7 +116,16 @@ Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::functio
     throw ProtocolError("poll said ready, receive failed");
   receive_rest(socket_, frames);
   std::string role = id.to_string();
-  return Received{role, decode(frames, "solver '" + role + "'")};
+  try {
+    return Received{role, decode(frames, "solver '" + role + "'")};
+  } catch (const ProtocolError& e) {
+    // PROTOCOL.md section 9: the receiver answers ERROR naming the check, then stops.
+    try {
+      send(role, make_error(e.what()), Millis(1000));
+    } catch (const ProtocolError&) {
+    }
+    throw;
+  }
 }
 
 Received OrchestratorEndpoint::receive(Millis timeout, const std::function<void()>& idle) {
@@ -181,7 +201,11 @@ void SolverEndpoint::send(Message&& message, Millis timeout) {
 
 Message SolverEndpoint::receive(Millis timeout) {
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
-  zmq::poll(&item, 1, timeout);
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
+    if (left.count() <= 0 || poll_once(item, left)) break;
+  }
   if (!(item.revents & ZMQ_POLLIN))
     throw TimeoutError("solver '" + role_ + "': no message from the orchestrator within " +
                        std::to_string(timeout.count()) + " ms");

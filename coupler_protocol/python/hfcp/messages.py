@@ -150,7 +150,8 @@ def encode(msg):
         manifest += struct.pack("<24sBB6x", name.encode("ascii"), _CODES[a.dtype], a.shape[1])
     header = _HEADER.pack(MAGIC, msg.major, msg.minor, msg.type, msg.flags, HEADER_SIZE,
                           msg.window, msg.item_count, 3 + len(msg.arrays), 0, len(meta))
-    return [header, bytes(manifest), meta] + [memoryview(a).cast("B") for a in msg.arrays.values()]
+    return [header, bytes(manifest), meta] + [a.tobytes() if a.size == 0 else memoryview(a).cast("B")
+                                              for a in msg.arrays.values()]
 
 
 def decode(frames, peer="the orchestrator", max_frame_bytes=MAX_FRAME_BYTES):

@@ -1,0 +1,127 @@
+"""The solver side of a whole run (PROTOCOL.md section 7), as in the C++ library.
+
+Subclass Participant, then call run_participant(p, endpoint). The loop answers HELLO, CONFIG,
+STATIC, STEP, OUTPUT and FINISH, refuses CHECKPOINT, and reports every failure as ERROR.
+"""
+import sys
+import time
+
+from .endpoint import SolverEndpoint, TimeoutError_
+from .messages import (CHECKPOINT, CONFIG, ERROR, FINISH, HELLO, OUTPUT, STATIC, STEP,
+                       Message, ProtocolError, VersionError)
+
+
+class UsageError(Exception):
+    """A bad case: the run stops with exit code 2."""
+
+
+class Participant:
+    role = "dem"
+    name = "python-participant"
+    version = "1.0"
+    owns_particles = False
+
+    def configure(self, case_text, case_name, run_dir, reply_meta):
+        """Reads the case; puts 'dt' (lbm) or 'dt_stable' (dem) into reply_meta."""
+        raise NotImplementedError
+
+    def set_steps(self, dt, steps_per_window, windows, t0):
+        raise NotImplementedError
+
+    def particles(self):
+        """The STATIC arrays: id (u64), radius, x (n,2), v (n,2), omega."""
+        return {}
+
+    def receive_particles(self, msg):
+        pass
+
+    def step(self, msg):
+        """Advances one window; returns the RESULT Message."""
+        raise NotImplementedError
+
+    def output(self, window, t, index):
+        """Writes this instant; returns its XDMF grid or ''."""
+        return ""
+
+    def finish(self, reason):
+        pass
+
+
+def run_participant(p, endpoint):
+    """Returns the exit code: 0 after FINISH, 1 on a failure, 2 for a bad case."""
+    ep = SolverEndpoint(endpoint, p.role)
+    deadline_ms = 120000
+    started = False
+
+    def fail(reason, kind, code):
+        print("%s participant: %s" % (p.role, reason), file=sys.stderr)
+        try:
+            ep.send(Message(ERROR, meta={"reason": reason, "kind": kind}), 1000)
+        except Exception:  # noqa: BLE001 - the run is ending anyway
+            pass
+        if started:
+            p.finish("abort")
+        return code
+
+    try:
+        ep.send(Message(HELLO, meta={"role": p.role, "name": p.name, "version": p.version,
+                                     "capabilities": ""}))
+        while True:
+            m = ep.receive(deadline_ms)
+            if m.type == HELLO and m.reply:
+                continue
+            if m.type == CONFIG:
+                stage = m.text("stage")
+                meta = {"stage": stage}
+                if stage == "case":
+                    if "solver_deadline" in m.meta:
+                        deadline_ms = int(float(m.meta["solver_deadline"]) * 1000)
+                    p.configure(m.text("case"), m.text("case_name"), m.text("run_dir"), meta)
+                    ep.send(Message(CONFIG, reply=True, meta=meta))
+                elif stage == "steps":
+                    p.set_steps(m.number("dt"), int(m.text("steps_per_window")),
+                                int(m.text("windows")), m.number("t0"))
+                    started = True
+                    ep.send(Message(CONFIG, reply=True, meta=meta))
+                    if p.owns_particles:
+                        ep.send(Message(STATIC, meta={"reason": "initial"}, arrays=p.particles()))
+                else:
+                    raise ProtocolError("CONFIG stage %r is neither case nor steps" % stage)
+            elif m.type == STATIC and not p.owns_particles:
+                p.receive_particles(m)
+                ep.send(Message(STATIC, reply=True))
+            elif m.type == STEP:
+                t0 = time.perf_counter()
+                r = p.step(m)
+                r.meta["compute_s"] = repr(time.perf_counter() - t0)
+                ep.send(r)
+            elif m.type == OUTPUT:
+                grid = p.output(m.window, m.number("t"), int(m.text("output_index")))
+                ep.send(Message(OUTPUT, reply=True, window=m.window,
+                                meta={"xdmf": grid} if grid else {}))
+            elif m.type == CHECKPOINT:
+                ep.send(Message(ERROR, meta={"reason": "not supported: CHECKPOINT"}))
+            elif m.type == FINISH:
+                if started:
+                    p.finish(m.meta.get("reason", "done"))
+                ep.send(Message(FINISH, reply=True))
+                return 0
+            elif m.type == ERROR:
+                print("%s participant: the orchestrator reported: %s" % (
+                    p.role, m.meta.get("reason", "?")), file=sys.stderr)
+                if started:
+                    p.finish("abort")
+                return 1
+            else:
+                raise ProtocolError("unexpected %s from the orchestrator" % m.label)
+    except TimeoutError_ as e:
+        return fail(str(e) + "; stopping", "run", 1)
+    except (UsageError, VersionError) as e:
+        return fail(str(e), "usage", 2)
+    except Exception as e:  # noqa: BLE001 - every failure becomes an ERROR message
+        return fail("%s: %s" % (type(e).__name__, e), "run", 1)
+    finally:
+        ep.close()
+
+
+__all__ = ["Participant", "UsageError", "run_participant"]

@@ -1,0 +1,126 @@
+#include "hf/cp/participant.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include "hf/errors.hpp"
+#include <chrono>
+#include <iostream>
+
+namespace hf::cp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Until CONFIG says otherwise, how long a solver waits for the orchestrator.
+constexpr double kDefaultDeadlineS = 120;
+
+Message reply_to(MessageType type, std::uint64_t window = 0) {
+  return make_message(type, true, window);
+}
+
+// An ERROR carrying `kind` (usage or run), so the orchestrator can pick its exit code.
+Message error_message(const std::string& reason, const std::string& kind) {
+  Message m = make_error(reason);
+  m.set("kind", kind);
+  return m;
+}
+
+} // namespace
+
+int run_participant(Participant& p, const Hello& hello, const std::string& endpoint) {
+  const std::string me = hello.role + " participant";
+  SolverEndpoint ep(endpoint, hello.role);
+  Millis deadline(std::int64_t(kDefaultDeadlineS * 1000));
+  bool started = false;
+  // Reports the failure to the orchestrator and closes the output; finish() must not throw here.
+  auto fail = [&](const std::string& reason, const std::string& kind, int code) {
+    std::cerr << me << ": " << reason << "\n";
+    try {
+      ep.send(error_message(reason, kind), Millis(1000));
+    } catch (const std::exception&) {
+    }
+    try {
+      if (started) p.finish("abort");
+    } catch (const std::exception& e) {
+      std::cerr << me << ": while closing the output: " << e.what() << "\n";
+    }
+    return code;
+  };
+  try {
+    ep.send(to_message(hello));
+    for (;;) {
+      Message m = ep.receive(deadline);
+      switch (m.type) {
+      case MessageType::Hello:
+        if (!m.is_reply()) throw ProtocolError("unexpected HELLO from the orchestrator");
+        break;
+      case MessageType::Config: {
+        Message r = reply_to(MessageType::Config);
+        const std::string stage = m.text("stage");
+        if (stage == "case") {
+          if (m.meta.count("solver_deadline"))
+            deadline = Millis(std::int64_t(m.number("solver_deadline") * 1000));
+          p.configure(m.text("case"), m.text("case_name"), m.text("run_dir"), r);
+          r.set("stage", "case");
+          ep.send(std::move(r));
+        } else if (stage == "steps") {
+          p.set_steps(m.number("dt"), m.integer("steps_per_window"), m.integer("windows"),
+                      m.number("t0"));
+          started = true;
+          r.set("stage", "steps");
+          ep.send(std::move(r));
+          if (p.owns_particles()) ep.send(to_message(p.particles(), "initial"));
+        } else {
+          throw ProtocolError("CONFIG stage '" + stage + "' is neither case nor steps");
+        }
+        break;
+      }
+      case MessageType::Static:
+        if (p.owns_particles())
+          throw ProtocolError("unexpected STATIC: this participant owns the particles");
+        p.receive_particles(particle_set_from(m));
+        ep.send(reply_to(MessageType::Static));
+        break;
+      case MessageType::Step: {
+        const auto t0 = Clock::now();
+        Message r = p.step(m);
+        r.set("compute_s", std::chrono::duration<double>(Clock::now() - t0).count());
+        ep.send(std::move(r));
+        break;
+      }
+      case MessageType::Output: {
+        Message r = reply_to(MessageType::Output, m.window);
+        const std::string grid = p.output(m.window, m.number("t"), m.integer("output_index"));
+        if (!grid.empty()) r.set("xdmf", grid);
+        ep.send(std::move(r));
+        break;
+      }
+      case MessageType::Checkpoint:
+        ep.send(
+            make_error("not supported: CHECKPOINT (restart is not implemented in this version)"));
+        break;
+      case MessageType::Finish: {
+        const std::string reason = m.meta.count("reason") ? m.meta.at("reason") : "done";
+        if (started) p.finish(reason);
+        ep.send(reply_to(MessageType::Finish));
+        return 0;
+      }
+      case MessageType::Error:
+        std::cerr << me << ": the orchestrator reported: "
+                  << (m.meta.count("reason") ? m.meta.at("reason") : "?") << "\n";
+        if (started) p.finish("abort");
+        return 1;
+      default:
+        throw ProtocolError("unexpected " + m.label() + " from the orchestrator");
+      }
+    }
+  } catch (const TimeoutError& e) {
+    return fail(std::string(e.what()) + "; closing the output and stopping", "run", 1);
+  } catch (const VersionError& e) {
+    return fail(e.what(), "usage", 2);
+  } catch (const hf::UsageError& e) {
+    return fail(e.what(), "usage", 2);
+  } catch (const std::exception& e) {
+    return fail(e.what(), "run", 1);
+  }
+}
+
+} // namespace hf::cp

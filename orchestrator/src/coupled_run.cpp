@@ -1,0 +1,434 @@
+#include "coupled_run.hpp"
+#include "hf/command_line.hpp"
+#include "hf/cp/endpoint.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include "hf/cp/typed.hpp"
+#include "hf/errors.hpp"
+#include "hf/xdmf.hpp"
+#include "progress.hpp"
+#include "run_summary.hpp"
+#include "solver_process.hpp"
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace hf::orch {
+namespace {
+
+using cp::Message;
+using cp::MessageType;
+using cp::Millis;
+using Clock = std::chrono::steady_clock;
+
+const char* const kRoles[] = {"lbm", "dem"};
+std::atomic<bool> interrupted{false};
+
+void on_interrupt(int) {
+  interrupted = true;
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+Millis millis(double seconds) {
+  return Millis(std::int64_t(seconds * 1000));
+}
+
+class CoupledRun {
+public:
+  CoupledRun(const CaseFile& c, const CouplingConfig& cfg, const RunOptions& opt)
+      : case_(c), cfg_(cfg), opt_(opt) {}
+
+  int run();
+
+private:
+  void start();
+  void handshake();
+  void configure();
+  void exchange_static();
+  void run_windows();
+  void window_serial(std::int64_t k);
+  void window_parallel(std::int64_t k);
+  void output(std::int64_t windows_done);
+  void finish(const std::string& reason);
+  void abort(const std::string& reason);
+  Message expect(const std::string& role, MessageType type, double deadline_s, bool reply = false);
+  void check_children();
+  double window_time(std::int64_t windows_done) const;
+  std::string where() const;
+
+  const CaseFile& case_;
+  const CouplingConfig& cfg_;
+  RunOptions opt_;
+  std::unique_ptr<cp::OrchestratorEndpoint> endpoint_;
+  std::map<std::string, std::unique_ptr<SolverProcess>> children_;
+  std::map<std::string, std::string> derived_;
+  Subcycling sub_;
+  double dt_dem_stable_ = 0;
+  std::int64_t window_ = -1;
+  cp::Kinematics kinematics_;
+  cp::Forces forces_;
+  Health health_;
+  Timings timings_;
+  std::vector<std::string> xdmf_steps_;
+  std::int64_t outputs_ = 0;
+  std::string status_ = "running";
+};
+
+std::string CoupledRun::where() const {
+  return window_ < 0 ? "during set-up" : "in window " + std::to_string(window_);
+}
+
+void CoupledRun::check_children() {
+  for (auto& [role, p] : children_) p->check_alive();
+}
+
+// The next message from `role`, which must be `type`; ERROR and anything else end the run.
+Message CoupledRun::expect(const std::string& role, MessageType type, double deadline_s,
+                           bool reply) {
+  Message m;
+  try {
+    m = endpoint_->receive_from(role, millis(deadline_s), [this] { check_children(); });
+  } catch (const cp::TimeoutError& e) {
+    throw RunError(std::string(e.what()) + " " + where() +
+                   " (hung? raise [coupling] step_deadline if it is only slow)");
+  } catch (const cp::VersionError&) {
+    throw;
+  } catch (const cp::ProtocolError& e) {
+    throw RunError(std::string(e.what()) + " " + where());
+  }
+  if (m.type == MessageType::Error) {
+    const auto it = m.meta.find("reason");
+    const std::string text = "solver '" + role + "' reported an error " + where() + ": " +
+                             (it == m.meta.end() ? "(no reason given)" : it->second);
+    // A solver that refuses the case is a usage error of the whole run (exit code 2).
+    if (m.meta.count("kind") && m.meta.at("kind") == "usage") throw UsageError(text);
+    throw RunError(text);
+  }
+  if (m.type != type || m.is_reply() != reply) {
+    const std::string want = cp::type_name(std::uint16_t(type)) + (reply ? "|REPLY" : "");
+    endpoint_->send(role, cp::make_error("unexpected " + m.label() + ", expected " + want));
+    throw RunError("solver '" + role + "' sent " + m.label() + " " + where() + ", expected " +
+                   want);
+  }
+  return m;
+}
+
+void CoupledRun::start() {
+  std::filesystem::create_directories(cfg_.run_dir);
+  std::string bind = cfg_.endpoint;
+  if (bind.empty()) {
+    if (opt_.attach) throw UsageError("--attach needs [coupling] endpoint = \"tcp://HOST:PORT\"");
+    // ipc paths are limited to about 100 characters: keep the socket short, in /tmp.
+    bind = "ipc:///tmp/hydrofrac-" + std::to_string(::getpid()) + ".sock";
+  }
+  endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);
+  std::cout << "orchestrator: coupling endpoint " << endpoint_->endpoint() << "\n";
+  if (opt_.attach) {
+    std::cout << "orchestrator: waiting for solvers: start each with --connect "
+              << endpoint_->endpoint() << "\n";
+    return;
+  }
+  for (const std::string role : kRoles) {
+    std::vector<std::string> cmd = role == "dem" ? cfg_.dem_command : cfg_.lbm_command;
+    cmd.push_back("--connect");
+    cmd.push_back(endpoint_->endpoint());
+    children_[role] = std::make_unique<SolverProcess>(role, cmd);
+  }
+}
+
+void CoupledRun::handshake() {
+  std::map<std::string, cp::Hello> hellos;
+  const auto t0 = Clock::now();
+  while (hellos.size() < 2) {
+    const double left = cfg_.connect_deadline_s - seconds_since(t0);
+    if (left <= 0) {
+      std::string missing;
+      for (const std::string role : kRoles)
+        if (!hellos.count(role)) missing += (missing.empty() ? "'" : ", '") + role + "'";
+      throw RunError("no HELLO from solver " + missing + " within [coupling] connect_deadline = " +
+                     std::to_string(cfg_.connect_deadline_s) + " s");
+    }
+    cp::Received r = endpoint_->receive(millis(left), [this] { check_children(); });
+    if (r.role != "dem" && r.role != "lbm") {
+      endpoint_->send(r.role, cp::make_error("unknown role '" + r.role + "': expected dem or lbm"));
+      continue;
+    }
+    if (r.message.type != MessageType::Hello || hellos.count(r.role)) {
+      endpoint_->send(r.role,
+                      cp::make_error("unexpected " + r.message.label() + " during the handshake"));
+      throw RunError("solver '" + r.role + "' sent " + r.message.label() + " instead of HELLO");
+    }
+    const cp::Hello h = cp::hello_from(r.message);
+    std::cout << "orchestrator: " << r.role << " is " << h.name << " " << h.version << " (protocol "
+              << r.message.major << "." << r.message.minor << ")\n";
+    Message reply = cp::make_message(MessageType::Hello, true);
+    reply.set("name", "orchestrator");
+    reply.set("version", version_text());
+    endpoint_->send(r.role, reply);
+    hellos[r.role] = h;
+  }
+}
+
+void CoupledRun::configure() {
+  for (const std::string role : kRoles) {
+    Message m = cp::make_message(MessageType::Config);
+    m.set("stage", "case");
+    m.set("case", case_.text());
+    m.set("case_name", case_.name());
+    m.set("run_dir", cfg_.run_dir);
+    // In the serial scheme a solver waits while the other computes a window.
+    m.set("solver_deadline", 2 * cfg_.step_deadline_s + 10);
+    endpoint_->send(role, m);
+  }
+  double dt_lbm = 0;
+  for (const std::string role : kRoles) {
+    Message r = expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
+    for (const auto& [k, v] : r.meta)
+      if (k.rfind("derived.", 0) == 0) derived_[role + "." + k.substr(8)] = v;
+    if (role == "lbm")
+      dt_lbm = r.number("dt");
+    else
+      dt_dem_stable_ = r.number("dt_stable");
+  }
+  sub_ = subcycle(dt_lbm, cfg_.lbm_steps_per_window, dt_dem_stable_, cfg_.end_time);
+  print_derived(std::cout, derived_, sub_, dt_dem_stable_, cfg_);
+  if (opt_.check) return;
+  for (const std::string role : kRoles) {
+    Message m = cp::make_message(MessageType::Config);
+    m.set("stage", "steps");
+    m.set("dt", role == "lbm" ? sub_.dt_lbm : sub_.dt_dem);
+    m.set("steps_per_window", role == "lbm" ? sub_.lbm_steps : sub_.dem_steps);
+    m.set("windows", sub_.windows);
+    m.set("t0", 0.0);
+    endpoint_->send(role, m);
+  }
+  for (const std::string role : kRoles)
+    expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
+}
+
+void CoupledRun::exchange_static() {
+  Message s = expect("dem", MessageType::Static, cfg_.step_deadline_s);
+  const cp::ParticleSet set = cp::particle_set_from(s);
+  kinematics_.index.resize(set.size());
+  for (std::size_t i = 0; i < set.size(); ++i) kinematics_.index[i] = std::uint32_t(i);
+  kinematics_.x = set.x;
+  kinematics_.v = set.v;
+  kinematics_.omega = set.omega;
+  endpoint_->send("lbm", std::move(s));
+  expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);
+  std::cout << "orchestrator: " << set.size() << " particles\n";
+}
+
+double CoupledRun::window_time(std::int64_t windows_done) const {
+  return double(windows_done) * sub_.dt_window;
+}
+
+void CoupledRun::window_serial(std::int64_t k) {
+  const double t = window_time(k);
+  auto t0 = Clock::now();
+  Message step = cp::to_message(kinematics_, MessageType::Step, k);
+  step.set("t", t);
+  endpoint_->send("lbm", std::move(step));
+  Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
+  const double ex_l = seconds_since(t0);
+  cp::forces_from(lr, forces_);
+  health_.update_lbm(lr);
+
+  t0 = Clock::now();
+  Message dstep = cp::to_message(forces_, MessageType::Step, k);
+  dstep.set("t", t);
+  endpoint_->send("dem", std::move(dstep));
+  Message dr = expect("dem", MessageType::Result, cfg_.step_deadline_s);
+  const double ex_d = seconds_since(t0);
+  cp::kinematics_from(dr, kinematics_);
+  health_.update_dem(dr);
+  timings_.add_window(ex_l, health_.lbm_compute_s, ex_d, health_.dem_compute_s, false);
+}
+
+void CoupledRun::window_parallel(std::int64_t k) {
+  const double t = window_time(k);
+  const auto t0 = Clock::now();
+  Message step = cp::to_message(kinematics_, MessageType::Step, k);
+  step.set("t", t);
+  endpoint_->send("lbm", std::move(step));
+  // The DEM advances with the forces of the previous window (none before the first).
+  Message dstep = cp::to_message(forces_, MessageType::Step, k);
+  dstep.set("t", t);
+  endpoint_->send("dem", std::move(dstep));
+  double ex[2] = {0, 0};
+  Message results[2];
+  for (int got = 0; got < 2; ++got) {
+    cp::Received r = endpoint_->receive(millis(cfg_.step_deadline_s), [this] { check_children(); });
+    const int i = r.role == "lbm" ? 0 : 1;
+    if (r.message.type == MessageType::Error)
+      throw RunError("solver '" + r.role + "' reported an error " + where() + ": " +
+                     r.message.meta["reason"]);
+    if (r.message.type != MessageType::Result || ex[i] > 0) {
+      endpoint_->send(r.role,
+                      cp::make_error("unexpected " + r.message.label() + ", expected RESULT"));
+      throw RunError("solver '" + r.role + "' sent " + r.message.label() + " " + where() +
+                     ", expected RESULT");
+    }
+    ex[i] = seconds_since(t0);
+    results[i] = std::move(r.message);
+  }
+  cp::forces_from(results[0], forces_);
+  health_.update_lbm(results[0]);
+  cp::kinematics_from(results[1], kinematics_);
+  health_.update_dem(results[1]);
+  timings_.add_window(ex[0], health_.lbm_compute_s, ex[1], health_.dem_compute_s, true);
+}
+
+void CoupledRun::output(std::int64_t windows_done) {
+  const auto t0 = Clock::now();
+  const double t = window_time(windows_done);
+  for (const std::string role : kRoles) {
+    Message m = cp::make_message(MessageType::Output, false, std::uint64_t(windows_done));
+    m.set("t", t);
+    m.set("output_index", outputs_);
+    endpoint_->send(role, m);
+  }
+  std::vector<std::string> grids;
+  for (const std::string role : kRoles) {
+    Message r = expect(role, MessageType::Output, cfg_.step_deadline_s, true);
+    const auto it = r.meta.find("xdmf");
+    if (it != r.meta.end()) grids.push_back(it->second);
+  }
+  char name[32];
+  std::snprintf(name, sizeof name, "step_%08lld", static_cast<long long>(windows_done));
+  xdmf_steps_.push_back(spatial_collection(name, grids, t));
+  write_xdmf(cfg_.run_dir + "/run.xmf", "run", xdmf_steps_);
+  ++outputs_;
+  timings_.output_s += seconds_since(t0);
+}
+
+void CoupledRun::run_windows() {
+  const double interval = cfg_.output_interval > 0 ? cfg_.output_interval : cfg_.end_time / 10;
+  output(0);
+  Progress progress(cfg_.progress_interval_s, sub_.windows);
+  const auto t0 = Clock::now();
+  for (std::int64_t k = 0; k < sub_.windows; ++k) {
+    window_ = k;
+    if (cfg_.scheme == Scheme::Serial)
+      window_serial(k);
+    else
+      window_parallel(k);
+    const bool last = k + 1 == sub_.windows;
+    const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
+                     std::floor(window_time(k) / interval + 1e-9);
+    if (interrupted) {
+      std::cout << "orchestrator: interrupted after window " << k << "; writing a final output\n";
+      output(k + 1);
+      status_ = "interrupted";
+      return;
+    }
+    if (due || last) output(k + 1);
+    progress.report(k + 1, window_time(k + 1), health_, last);
+  }
+  timings_.loop_s = seconds_since(t0);
+  status_ = "done";
+}
+
+void CoupledRun::finish(const std::string& reason) {
+  for (const std::string role : kRoles) {
+    Message m = cp::make_message(MessageType::Finish);
+    m.set("reason", reason);
+    endpoint_->send(role, m);
+  }
+  for (const std::string role : kRoles)
+    expect(role, MessageType::Finish, cfg_.step_deadline_s, true);
+  for (auto& [role, p] : children_) p->wait_or_kill(10.0);
+}
+
+// Tells every solver still there to finish (so it closes its output), waits a little, then kills.
+void CoupledRun::abort(const std::string& reason) {
+  if (!endpoint_) return;
+  std::vector<std::string> told;
+  for (const std::string role : kRoles) {
+    auto it = children_.find(role);
+    if (it != children_.end()) {
+      try {
+        it->second->check_alive();
+      } catch (const RunError&) {
+        continue;
+      }
+    }
+    Message m = cp::make_message(MessageType::Finish);
+    m.set("reason", reason);
+    try {
+      endpoint_->send(role, m, Millis(500));
+      told.push_back(role);
+    } catch (const cp::ProtocolError&) {
+    }
+  }
+  const auto t0 = Clock::now();
+  for (const auto& role : told) {
+    const double left = 5.0 - seconds_since(t0);
+    if (left <= 0) break;
+    try {
+      for (;;) {
+        Message m = endpoint_->receive_from(role, millis(left));
+        if (m.type == MessageType::Finish) break;
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  for (auto& [role, p] : children_) p->wait_or_kill(3.0);
+}
+
+int CoupledRun::run() {
+  const auto t0 = Clock::now();
+  auto previous = std::signal(SIGINT, on_interrupt);
+  int code = 0;
+  try {
+    start();
+    handshake();
+    configure();
+    if (opt_.check) {
+      finish("done");
+      return 0;
+    }
+    exchange_static();
+    run_windows();
+    finish(status_ == "done" ? "done" : "interrupted");
+  } catch (const cp::VersionError& e) {
+    std::cerr << "orchestrator: error: " << e.what() << "\n";
+    status_ = "failed: " + std::string(e.what());
+    abort("abort");
+    code = 2;
+  } catch (const UsageError& e) {
+    std::cerr << "orchestrator: error: " << e.what() << "\n";
+    status_ = "failed: " + std::string(e.what());
+    abort("abort");
+    code = 2;
+  } catch (const std::exception& e) {
+    std::cerr << "orchestrator: run failed " << where() << ": " << e.what() << "\n";
+    status_ = "failed: " + std::string(e.what());
+    abort("abort");
+    code = 1;
+  }
+  std::signal(SIGINT, previous);
+  timings_.total_s = seconds_since(t0);
+  if (!opt_.check && window_ >= 0) {
+    timings_.print(std::cout);
+    write_run_json(cfg_.run_dir + "/run.json", case_.name(), cfg_, sub_, dt_dem_stable_, derived_,
+                   timings_, health_,
+                   window_ + (status_ == "done" || status_ == "interrupted" ? 1 : 0), status_);
+  }
+  return code;
+}
+
+} // namespace
+
+int run_coupled(const CaseFile& c, const CouplingConfig& cfg, const RunOptions& options) {
+  CoupledRun run(c, cfg, options);
+  return run.run();
+}
+
+} // namespace hf::orch

@@ -1,0 +1,78 @@
+#include "coupling_config.hpp"
+#include "hf/output_schema.hpp"
+#include <filesystem>
+#include <sstream>
+
+namespace hf::orch {
+
+Schema coupling_schema() {
+  Schema s;
+  s.name = "coupling";
+  s.params = {
+      Param::text("scheme", "serial (staggered) or parallel (concurrent, forces lagged one window)",
+                  {"serial", "parallel"})
+          .def("\"serial\""),
+      Param::real("end_time", "model time", "simulated time to reach").above(0),
+      Param::integer("lbm_steps_per_window", "LBM steps in one coupling window")
+          .def("1")
+          .at_least(1),
+      Param::real("step_deadline", "s",
+                  "longest wait for a solver's answer before it counts as hung")
+          .def("60.0")
+          .above(0),
+      Param::real("connect_deadline", "s", "longest wait for both solvers to say HELLO")
+          .def("30.0")
+          .above(0),
+      Param::real("progress_interval", "s", "wall time between progress lines").def("2.0").above(0),
+      Param::text("endpoint",
+                  "where the orchestrator binds: empty for ipc:// in the run folder, or "
+                  "tcp://HOST:PORT (needed with --attach)")
+          .def("\"\""),
+      Param::text("dem_command",
+                  "command that starts the DEM participant (empty: dem_solver beside "
+                  "the orchestrator); --connect ENDPOINT is appended")
+          .def("\"\""),
+      Param::text("lbm_command", "the same for the LBM participant").def("\"\""),
+  };
+  return s;
+}
+
+namespace {
+std::vector<std::string> split_words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+} // namespace
+
+CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) {
+  const Section s = c.section("coupling", coupling_schema());
+  const Section o = c.section("output", output_schema());
+  CouplingConfig cfg;
+  cfg.scheme = s.text("scheme") == "parallel" ? Scheme::Parallel : Scheme::Serial;
+  cfg.end_time = s.real("end_time");
+  cfg.lbm_steps_per_window = s.integer("lbm_steps_per_window");
+  cfg.step_deadline_s = s.real("step_deadline");
+  cfg.connect_deadline_s = s.real("connect_deadline");
+  cfg.progress_interval_s = s.real("progress_interval");
+  cfg.endpoint = s.text("endpoint");
+  if (!cfg.endpoint.empty() && cfg.endpoint.rfind("tcp://", 0) != 0 &&
+      cfg.endpoint.rfind("ipc://", 0) != 0)
+    s.fail("endpoint", "= \"" + cfg.endpoint + "\" must start with tcp:// or ipc://");
+  cfg.dem_command = split_words(s.text("dem_command"));
+  cfg.lbm_command = split_words(s.text("lbm_command"));
+  if (cfg.dem_command.empty()) cfg.dem_command = {program_dir + "/dem_solver"};
+  if (cfg.lbm_command.empty()) cfg.lbm_command = {program_dir + "/lbm_solver"};
+  std::string folder = o.text("folder");
+  if (folder.empty()) {
+    const std::filesystem::path p(c.name());
+    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
+    folder = "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string());
+  }
+  cfg.run_dir = std::filesystem::absolute(folder).lexically_normal().string();
+  cfg.output_interval = o.real("interval");
+  return cfg;
+}
+
+} // namespace hf::orch

@@ -1,0 +1,31 @@
+// What the solvers report each window, and the progress line printed every few seconds.
+#pragma once
+#include "hf/cp/message.hpp"
+#include <chrono>
+#include <cstdint>
+
+namespace hf::orch {
+
+struct Health {
+  double max_mach = 0, borehole_pressure = 0, injected_mass = 0;
+  std::int64_t broken_bonds = 0;
+  double kinetic_energy = 0;
+  double lbm_compute_s = 0, dem_compute_s = 0; // of the last window
+  void update_lbm(const cp::Message& result);
+  void update_dem(const cp::Message& result);
+};
+
+class Progress {
+public:
+  Progress(double interval_s, std::int64_t windows);
+  // Prints a line if the interval has passed since the last one, or if `force`.
+  void report(std::int64_t windows_done, double t, const Health& h, bool force);
+
+private:
+  using Clock = std::chrono::steady_clock;
+  double interval_s_;
+  std::int64_t windows_;
+  Clock::time_point start_, last_;
+};
+
+} // namespace hf::orch

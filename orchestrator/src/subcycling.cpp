@@ -1,0 +1,31 @@
+#include "subcycling.hpp"
+#include "hf/errors.hpp"
+#include <cmath>
+#include <string>
+
+namespace hf::orch {
+
+Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_dem_stable,
+                    double end_time) {
+  if (!(dt_lbm > 0) || !(dt_dem_stable > 0))
+    throw UsageError("sub-cycling needs positive steps (LBM " + std::to_string(dt_lbm) +
+                     ", stable DEM " + std::to_string(dt_dem_stable) + ")");
+  if (lbm_steps_per_window < 1)
+    throw UsageError("[coupling] lbm_steps_per_window must be at least 1");
+  Subcycling s;
+  s.lbm_steps = lbm_steps_per_window;
+  s.dt_lbm = dt_lbm;
+  s.dt_window = double(lbm_steps_per_window) * dt_lbm;
+  s.dem_steps = std::max<std::int64_t>(1, std::int64_t(std::ceil(s.dt_window / dt_dem_stable)));
+  // Round-off in the division must not leave the imposed step above the stable one.
+  while (s.dt_window / double(s.dem_steps) > dt_dem_stable) ++s.dem_steps;
+  s.dt_dem = s.dt_window / double(s.dem_steps);
+  const double windows = std::ceil(end_time / s.dt_window * (1 - 1e-12));
+  if (!(windows >= 1) || windows > 1e12)
+    throw UsageError("[coupling] end_time " + std::to_string(end_time) + " gives " +
+                     std::to_string(windows) + " windows of " + std::to_string(s.dt_window));
+  s.windows = std::int64_t(windows);
+  return s;
+}
+
+} // namespace hf::orch

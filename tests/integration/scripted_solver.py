@@ -1,0 +1,93 @@
+"""A protocol participant for the orchestrator's own tests: it moves nothing, counts the steps it
+is told to take, and misbehaves on request.
+
+    scripted_solver.py --role dem|lbm [--dt DT] [--particles N] [--counts FILE]
+                       [--fail-at WINDOW --mode crash|hang|error] [--major M] [--sleep S]
+                       --connect ENDPOINT
+"""
+import argparse
+import json
+import os
+import signal
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                "coupler_protocol", "python"))
+import hfcp  # noqa: E402
+
+
+class Scripted(hfcp.Participant):
+    def __init__(self, args):
+        self.role, self.args = args.role, args
+        self.owns_particles = args.role == "dem"
+        self.steps = 0
+        self.windows = 0
+
+    def configure(self, case_text, case_name, run_dir, meta):
+        meta["dt" if self.role == "lbm" else "dt_stable"] = repr(self.args.dt)
+        meta["derived.scripted"] = "1"
+
+    def set_steps(self, dt, steps_per_window, windows, t0):
+        self.dt, self.per_window = dt, steps_per_window
+
+    def particles(self):
+        n = self.args.particles
+        return {"id": np.arange(n, dtype=np.uint64), "radius": np.full(n, 0.5),
+                "x": np.zeros((n, 2)), "v": np.zeros((n, 2)), "omega": np.zeros(n)}
+
+    def step(self, msg):
+        if self.args.fail_at is not None and msg.window == self.args.fail_at:
+            if self.args.mode == "crash":
+                os.kill(os.getpid(), signal.SIGKILL)
+            if self.args.mode == "hang":
+                time.sleep(3600)
+            if self.args.mode == "error":
+                raise RuntimeError("scripted failure in window %d" % msg.window)
+        time.sleep(self.args.sleep)
+        self.steps += self.per_window
+        self.windows += 1
+        n = msg.item_count
+        index = msg.array("index", np.uint32, 1)
+        if self.role == "lbm":
+            arrays = {"index": index, "force": np.zeros((n, 2)), "torque": np.zeros(n)}
+        else:
+            arrays = {"index": index, "x": np.zeros((n, 2)), "v": np.zeros((n, 2)),
+                      "omega": np.zeros(n)}
+        return hfcp.Message(hfcp.RESULT, window=msg.window, arrays=arrays,
+                            meta={"steps": str(self.steps)})
+
+    def finish(self, reason):
+        if self.args.counts:
+            with open(self.args.counts, "w") as f:
+                json.dump({"steps": self.steps, "windows": self.windows, "dt": self.dt,
+                           "reason": reason}, f)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--role", required=True)
+    ap.add_argument("--dt", type=float, default=1e-3)
+    ap.add_argument("--particles", type=int, default=10)
+    ap.add_argument("--counts")
+    ap.add_argument("--fail-at", type=int)
+    ap.add_argument("--mode", choices=["crash", "hang", "error"])
+    ap.add_argument("--major", type=int, default=hfcp.MAJOR)
+    ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
+    ap.add_argument("--connect", required=True)
+    args = ap.parse_args()
+    if args.major != hfcp.MAJOR:
+        msg = hfcp.Message(hfcp.HELLO, meta={"role": args.role, "name": "scripted",
+                                             "version": "x", "capabilities": ""})
+        msg.major = args.major
+        ep = hfcp.SolverEndpoint(args.connect, args.role)
+        ep.send(msg)
+        time.sleep(2)
+        return 0
+    return hfcp.run_participant(Scripted(args), args.connect)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,151 @@
+"""The orchestrator against scripted participants: exact sub-cycling counts, both schemes, and
+every fault ending the run with the right exit code and a message naming the solver and window.
+
+    test_orchestrator.py ORCHESTRATOR_EXECUTABLE
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCRIPTED = "/usr/bin/python3 " + os.path.join(HERE, "scripted_solver.py")
+ORCHESTRATOR = None
+
+
+def write_case(folder, dem="", lbm="", coupling="", step_deadline=20.0):
+    path = os.path.join(folder, "case.toml")
+    with open(path, "w") as f:
+        f.write('[coupling]\nend_time = 0.1\nlbm_steps_per_window = 2\nstep_deadline = %r\n'
+                % step_deadline +
+                'dem_command = "%s --role dem --dt 3e-4 --counts %s/dem.json %s"\n'
+                'lbm_command = "%s --role lbm --dt 1e-3 --counts %s/lbm.json %s"\n%s\n'
+                '[output]\nfolder = "%s/run"\n' % (SCRIPTED, folder, dem, SCRIPTED, folder, lbm,
+                                                   coupling, folder))
+    return path
+
+
+def load(*parts):
+    with open(os.path.join(*parts)) as f:
+        return json.load(f)
+
+
+def run(case, *extra, timeout=60):
+    t0 = time.monotonic()
+    p = subprocess.run([ORCHESTRATOR, case] + list(extra), capture_output=True, text=True,
+                       timeout=timeout)
+    return p, time.monotonic() - t0
+
+
+class Counts(unittest.TestCase):
+    def check_counts(self, scheme):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, coupling='scheme = "%s"' % scheme))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            dem = load(d, "dem.json")
+            lbm = load(d, "lbm.json")
+            # window 2e-3 = 2 LBM steps of 1e-3 = ceil(2e-3 / 3e-4) = 7 DEM steps; 50 windows.
+            self.assertEqual((dem["windows"], dem["steps"]), (50, 50 * 7))
+            self.assertEqual((lbm["windows"], lbm["steps"]), (50, 50 * 2))
+            self.assertLessEqual(dem["dt"], 3e-4)
+            self.assertEqual(dem["dt"] * 7, 2e-3)
+            summary = load(d, "run", "run.json")
+            self.assertEqual(summary["status"], "done")
+            self.assertEqual(summary["subcycling"]["dem_steps_per_window"], 7)
+            self.assertTrue(os.path.exists(os.path.join(d, "run", "run.xmf")))
+
+    def test_serial(self):
+        self.check_counts("serial")
+
+    def test_parallel(self):
+        self.check_counts("parallel")
+
+
+class Faults(unittest.TestCase):
+    def test_killed_solver_is_named_within_two_seconds(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, wall = run(write_case(d, dem="--fail-at 5 --mode crash"))
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("solver 'dem'", p.stderr)
+            self.assertIn("killed by signal 9", p.stderr)
+            self.assertIn("window 5", p.stderr)
+            self.assertLess(wall, 2.0 + 1.5)  # start-up of two Python solvers included
+            lbm = load(d, "lbm.json")
+            self.assertEqual(lbm["reason"], "abort")  # the survivor was told to finish
+
+    def test_hung_solver_is_caught_by_the_step_deadline(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, wall = run(write_case(d, lbm="--fail-at 3 --mode hang",
+                                     step_deadline=1.0))
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("solver 'lbm' sent nothing within 1000 ms in window 3", p.stderr)
+            self.assertLess(wall, 10)
+
+    def test_stopped_solver_is_caught_by_the_step_deadline(self):
+        with tempfile.TemporaryDirectory() as d:
+            case = write_case(d, dem="--sleep 0.05", step_deadline=1.0)
+            proc = subprocess.Popen([ORCHESTRATOR, case], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            time.sleep(1.5)
+            pids = subprocess.run(["pgrep", "-f", "role dem.*%s" % d],
+                                  capture_output=True, text=True).stdout.split()
+            self.assertTrue(pids)
+            for pid in pids:
+                os.kill(int(pid), signal.SIGSTOP)
+            out, err = proc.communicate(timeout=20)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("solver 'dem' sent nothing within 1000 ms", err)
+
+    def test_reported_error_reaches_the_user(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, dem="--fail-at 3 --mode error"))
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("solver 'dem' reported an error in window 3", p.stderr)
+            self.assertIn("scripted failure in window 3", p.stderr)
+
+    def test_version_mismatch_exits_2_before_any_step(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, lbm="--major 2"))
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("protocol version 2.0 is not compatible", p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(d, "dem.json")))
+
+    def test_interrupt_writes_a_final_output_and_exits_cleanly(self):
+        with tempfile.TemporaryDirectory() as d:
+            case = write_case(d, dem="--sleep 0.05")
+            proc = subprocess.Popen([ORCHESTRATOR, case], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            time.sleep(2.0)
+            proc.send_signal(signal.SIGINT)
+            out, err = proc.communicate(timeout=20)
+            self.assertEqual(proc.returncode, 0, err)
+            self.assertIn("interrupted after window", out)
+            summary = load(d, "run", "run.json")
+            self.assertEqual(summary["status"], "interrupted")
+            self.assertLess(summary["windows_done"], 50)
+            self.assertEqual(load(d, "dem.json")["reason"], "interrupted")
+
+
+class Usage(unittest.TestCase):
+    def test_check_prints_subcycling_and_exits(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d), "--check")
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertIn("= 7 DEM steps", p.stdout)
+            self.assertFalse(os.path.exists(os.path.join(d, "dem.json")))
+
+    def test_bad_case_names_key_and_line(self):
+        with tempfile.TemporaryDirectory() as d:
+            case = write_case(d, coupling='scheme = "sideways"')
+            p, _ = run(case)
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("case.toml:7: [coupling] scheme", p.stderr)
+
+
+if __name__ == "__main__":
+    ORCHESTRATOR = sys.argv.pop(1)
+    unittest.main()
