@@ -77,6 +77,7 @@ private:
   Timings timings_;
   std::vector<std::string> xdmf_steps_;
   std::int64_t outputs_ = 0;
+  std::unique_ptr<SeriesFile> series_;
   std::string status_ = "running";
 };
 
@@ -304,12 +305,14 @@ void CoupledRun::output(std::int64_t windows_done) {
   std::snprintf(name, sizeof name, "step_%08lld", static_cast<long long>(windows_done));
   xdmf_steps_.push_back(spatial_collection(name, grids, t));
   write_xdmf(cfg_.run_dir + "/run.xmf", "run", xdmf_steps_);
+  if (series_) series_->flush();
   ++outputs_;
   timings_.output_s += seconds_since(t0);
 }
 
 void CoupledRun::run_windows() {
   const double interval = cfg_.output_interval > 0 ? cfg_.output_interval : cfg_.end_time / 10;
+  series_ = std::make_unique<SeriesFile>(cfg_.run_dir + "/series.csv");
   output(0);
   Progress progress(cfg_.progress_interval_s, sub_.windows);
   const auto t0 = Clock::now();
@@ -319,6 +322,7 @@ void CoupledRun::run_windows() {
       window_serial(k);
     else
       window_parallel(k);
+    series_->add(k + 1, window_time(k + 1), health_);
     const bool last = k + 1 == sub_.windows;
     const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
                      std::floor(window_time(k) / interval + 1e-9);

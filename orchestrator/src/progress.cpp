@@ -1,4 +1,5 @@
 #include "progress.hpp"
+#include "hf/errors.hpp"
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -39,6 +40,26 @@ void Health::update_dem(const cp::Message& r) {
   broken_bonds = std::int64_t(optional_number(r, "broken_bonds", double(broken_bonds)));
   kinetic_energy = optional_number(r, "kinetic_energy", kinetic_energy);
   dem_compute_s = optional_number(r, "compute_s", 0);
+}
+
+SeriesFile::SeriesFile(const std::string& path) : file_(std::fopen(path.c_str(), "w")) {
+  if (!file_) throw RunError(path + ": cannot create the series file");
+  std::fprintf(
+      file_, "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy\n");
+}
+
+SeriesFile::~SeriesFile() {
+  std::fclose(file_);
+}
+
+void SeriesFile::add(std::int64_t window, double t, const Health& h) {
+  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g\n", static_cast<long long>(window), t,
+               static_cast<long long>(h.broken_bonds), h.borehole_pressure, h.injected_mass,
+               h.max_mach, h.kinetic_energy);
+}
+
+void SeriesFile::flush() {
+  std::fflush(file_);
 }
 
 Progress::Progress(double interval_s, std::int64_t windows)

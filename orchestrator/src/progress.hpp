@@ -3,6 +3,8 @@
 #include "hf/cp/message.hpp"
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace hf::orch {
 
@@ -13,6 +15,20 @@ struct Health {
   double lbm_compute_s = 0, dem_compute_s = 0; // of the last window
   void update_lbm(const cp::Message& result);
   void update_dem(const cp::Message& result);
+};
+
+// series.csv in the run folder: one row per window of what the solvers reported.
+class SeriesFile {
+public:
+  explicit SeriesFile(const std::string& path);
+  ~SeriesFile();
+  SeriesFile(const SeriesFile&) = delete;
+  SeriesFile& operator=(const SeriesFile&) = delete;
+  void add(std::int64_t window, double t, const Health& h);
+  void flush();
+
+private:
+  std::FILE* file_;
 };
 
 class Progress {

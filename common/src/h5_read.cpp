@@ -1,0 +1,33 @@
+#include "hf/h5_read.hpp"
+#include "hf/errors.hpp"
+#include <hdf5.h>
+
+namespace hf {
+
+H5Array read_h5_array(const std::string& file, const std::string& dataset) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw UsageError(file + ": cannot open as HDF5");
+  const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
+  if (d < 0) {
+    H5Fclose(f);
+    throw UsageError(file + ": no dataset " + dataset);
+  }
+  const hid_t space = H5Dget_space(d);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  H5Array a;
+  std::size_t n = 1;
+  for (hsize_t x : dims) a.dims.push_back(std::size_t(x)), n *= std::size_t(x);
+  a.values.resize(n);
+  const herr_t status =
+      n ? H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()) : 0;
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  if (status < 0) throw UsageError(file + ": cannot read " + dataset + " as numbers");
+  return a;
+}
+
+} // namespace hf
