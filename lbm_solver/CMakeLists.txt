@@ -1,1 +1,17 @@
-# lbm_solver: library and executable
+# The LBM library; the executable front-end lives in app/.
+add_library(hf_lbm
+  src/lattice.cpp
+  src/geometry.cpp
+  src/curved_boundary.cpp
+  src/side_boundaries.cpp
+  src/stream_collide.cpp
+  src/injection.cpp
+  src/health.cpp
+  src/units.cpp)
+target_include_directories(hf_lbm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hf_lbm PUBLIC hf_common PRIVATE OpenMP::OpenMP_CXX)
+target_compile_options(hf_lbm PRIVATE -O3)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+  add_subdirectory(app)
+endif()

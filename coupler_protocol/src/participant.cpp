@@ -23,6 +23,18 @@ Message error_message(const std::string& reason, const std::string& kind) {
   return m;
 }
 
+std::vector<std::string> split_lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t pos = 0;
+  while (pos < s.size()) {
+    std::size_t end = s.find('\n', pos);
+    if (end == std::string::npos) end = s.size();
+    if (end > pos) out.push_back(s.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  return out;
+}
+
 } // namespace
 
 int run_participant(Participant& p, const Hello& hello, const std::string& endpoint) {
@@ -58,7 +70,9 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         if (stage == "case") {
           if (m.meta.count("solver_deadline"))
             deadline = Millis(std::int64_t(m.number("solver_deadline") * 1000));
-          p.configure(m.text("case"), m.text("case_name"), m.text("run_dir"), r);
+          CaseText c{m.text("case"), m.text("case_name"), m.text("run_dir"), {}};
+          if (m.meta.count("overrides")) c.overrides = split_lines(m.meta.at("overrides"));
+          p.configure(c, r);
           r.set("stage", "case");
           ep.send(std::move(r));
         } else if (stage == "steps") {

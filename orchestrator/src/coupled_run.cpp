@@ -180,7 +180,10 @@ void CoupledRun::configure() {
   for (const std::string role : kRoles) {
     Message m = cp::make_message(MessageType::Config);
     m.set("stage", "case");
-    m.set("case", case_.text());
+    m.set("case", case_.source_text());
+    std::string overrides;
+    for (const auto& o : case_.overrides()) overrides += o + "\n";
+    if (!overrides.empty()) m.set("overrides", overrides);
     m.set("case_name", case_.name());
     m.set("run_dir", cfg_.run_dir);
     // In the serial scheme a solver waits while the other computes a window.

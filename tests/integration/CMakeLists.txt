@@ -2,3 +2,13 @@
 add_test(NAME orchestrator_scripted_participants
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_orchestrator.py $<TARGET_FILE:orchestrator>)
 set_tests_properties(orchestrator_scripted_participants PROPERTIES TIMEOUT 300)
+
+# cases/settling_disc: convergence in dx, and the Python alternate DEM in place of dem_solver.
+add_test(NAME settling_disc_coupled
+         COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_settling.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(settling_disc_coupled PROPERTIES TIMEOUT 600)
+
+# The executables: bad cases, standalone output, a real solver killed or stopped mid-run.
+add_test(NAME executables_usage_output_faults
+         COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_executables.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(executables_usage_output_faults PROPERTIES TIMEOUT 600)

@@ -26,7 +26,7 @@ class Scripted(hfcp.Participant):
         self.steps = 0
         self.windows = 0
 
-    def configure(self, case_text, case_name, run_dir, meta):
+    def configure(self, case, meta):
         meta["dt" if self.role == "lbm" else "dt_stable"] = repr(self.args.dt)
         meta["derived.scripted"] = "1"
 

@@ -130,6 +130,29 @@ class Faults(unittest.TestCase):
             self.assertEqual(load(d, "dem.json")["reason"], "interrupted")
 
 
+class Attach(unittest.TestCase):
+    def test_solvers_started_elsewhere_join_on_a_tcp_endpoint(self):
+        import socket
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        with tempfile.TemporaryDirectory() as d:
+            endpoint = "tcp://127.0.0.1:%d" % port
+            case = write_case(d, coupling='endpoint = "%s"' % endpoint)
+            orch = subprocess.Popen([ORCHESTRATOR, case, "--attach"], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            solvers = [subprocess.Popen(SCRIPTED.split() + ["--role", role, "--dt", dt, "--counts",
+                                                            os.path.join(d, role + ".json"),
+                                                            "--connect", endpoint])
+                       for role, dt in (("dem", "3e-4"), ("lbm", "1e-3"))]
+            out, err = orch.communicate(timeout=60)
+            for s in solvers:
+                s.wait(timeout=10)
+            self.assertEqual(orch.returncode, 0, err)
+            self.assertIn("waiting for solvers", out)
+            self.assertEqual(load(d, "dem.json")["steps"], 350)
+
+
 class Usage(unittest.TestCase):
     def test_check_prints_subcycling_and_exits(self):
         with tempfile.TemporaryDirectory() as d:

@@ -61,6 +61,9 @@ public:
   // The case text with the overrides appended as comments, for output files.
   std::string text() const;
   const std::string& name() const { return name_; }
+  // The file's own text and the overrides, to hand the same case to another process.
+  const std::string& source_text() const { return text_; }
+  const std::vector<std::string>& overrides() const { return overrides_; }
 
 private:
   toml::value root_;

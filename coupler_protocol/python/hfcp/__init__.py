@@ -3,9 +3,9 @@ from .messages import (MAJOR, MINOR, HELLO, CONFIG, STATIC, STEP, RESULT, OUTPUT
                        FINISH, ERROR, FLAG_REPLY, Message, ProtocolError, VersionError, decode,
                        encode, type_name)
 from .endpoint import SolverEndpoint, TimeoutError_
-from .participant import Participant, UsageError, run_participant
+from .participant import CaseText, Participant, UsageError, run_participant
 
 __all__ = ["MAJOR", "MINOR", "HELLO", "CONFIG", "STATIC", "STEP", "RESULT", "OUTPUT",
            "CHECKPOINT", "FINISH", "ERROR", "FLAG_REPLY", "Message", "ProtocolError",
            "VersionError", "TimeoutError_", "SolverEndpoint", "decode", "encode", "type_name",
-           "Participant", "UsageError", "run_participant"]
+           "CaseText", "Participant", "UsageError", "run_participant"]

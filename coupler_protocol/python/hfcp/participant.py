@@ -5,6 +5,7 @@ STATIC, STEP, OUTPUT and FINISH, refuses CHECKPOINT, and reports every failure a
 """
 import sys
 import time
+import tomllib
 
 from .endpoint import SolverEndpoint, TimeoutError_
 from .messages import (CHECKPOINT, CONFIG, ERROR, FINISH, HELLO, OUTPUT, STATIC, STEP,
@@ -15,14 +16,40 @@ class UsageError(Exception):
     """A bad case: the run stops with exit code 2."""
 
 
+class CaseText:
+    """The case as CONFIG carries it: text, name, run folder and --set overrides."""
+
+    def __init__(self, text, name, run_dir, overrides):
+        self.text, self.name, self.run_dir, self.overrides = text, name, run_dir, overrides
+
+    def parsed(self):
+        """The case as a dict (tomllib), with the overrides applied."""
+        try:
+            root = tomllib.loads(self.text)
+        except tomllib.TOMLDecodeError as e:
+            raise UsageError("%s: %s" % (self.name, e)) from None
+        for spec in self.overrides:
+            key, _, value = spec.partition("=")
+            try:
+                parsed = tomllib.loads("v = " + value)["v"]
+            except tomllib.TOMLDecodeError:
+                parsed = value  # a bare word is meant as text
+            *path, last = key.split(".")
+            table = root
+            for part in path:
+                table = table.setdefault(part, {})
+            table[last] = parsed
+        return root
+
+
 class Participant:
     role = "dem"
     name = "python-participant"
     version = "1.0"
     owns_particles = False
 
-    def configure(self, case_text, case_name, run_dir, reply_meta):
-        """Reads the case; puts 'dt' (lbm) or 'dt_stable' (dem) into reply_meta."""
+    def configure(self, case, reply_meta):
+        """Reads the case (a CaseText); puts 'dt' (lbm) or 'dt_stable' (dem) into reply_meta."""
         raise NotImplementedError
 
     def set_steps(self, dt, steps_per_window, windows, t0):
@@ -76,7 +103,9 @@ def run_participant(p, endpoint):
                 if stage == "case":
                     if "solver_deadline" in m.meta:
                         deadline_ms = int(float(m.meta["solver_deadline"]) * 1000)
-                    p.configure(m.text("case"), m.text("case_name"), m.text("run_dir"), meta)
+                    overrides = [o for o in m.meta.get("overrides", "").split("\n") if o]
+                    p.configure(CaseText(m.text("case"), m.text("case_name"), m.text("run_dir"),
+                                         overrides), meta)
                     ep.send(Message(CONFIG, reply=True, meta=meta))
                 elif stage == "steps":
                     p.set_steps(m.number("dt"), int(m.text("steps_per_window")),
@@ -124,4 +153,4 @@ def run_participant(p, endpoint):
         ep.close()
 
 
-__all__ = ["Participant", "UsageError", "run_participant"]
+__all__ = ["CaseText", "Participant", "UsageError", "run_participant"]

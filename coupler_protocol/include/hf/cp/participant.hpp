@@ -5,16 +5,22 @@
 #include "hf/cp/endpoint.hpp"
 #include "hf/cp/typed.hpp"
 #include <string>
+#include <vector>
 
 namespace hf::cp {
+
+// The case as CONFIG stage=case carries it.
+struct CaseText {
+  std::string text, name, run_dir;
+  std::vector<std::string> overrides; // "section.key=value", applied over the text
+};
 
 class Participant {
 public:
   virtual ~Participant() = default;
   // CONFIG stage=case: read and validate the case; put "dt" (LBM) or "dt_stable" (DEM) and any
   // "derived.NAME" into `reply`. Throw hf::UsageError for a bad case.
-  virtual void configure(const std::string& case_text, const std::string& case_name,
-                         const std::string& run_dir, Message& reply) = 0;
+  virtual void configure(const CaseText& c, Message& reply) = 0;
   // CONFIG stage=steps: the step the orchestrator imposes, and the run's length.
   virtual void set_steps(double dt, std::int64_t steps_per_window, std::int64_t windows,
                          double t0) = 0;

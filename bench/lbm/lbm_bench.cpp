@@ -1,0 +1,219 @@
+// LBM speed: bulk lid-driven cavity against the machine's ceiling (a bare in-place update of nine
+// arrays over the same memory), moving discs, and a fixed porous packing. One JSON object per line;
+// each figure is the median of several repetitions (the machine is shared and noisy).
+#include "hf/lbm/lattice.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace hf::lbm;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  bool quick = false;
+  int repetitions = 5;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename Fn> double median_seconds(int repetitions, Fn&& fn) {
+  std::vector<double> t;
+  for (int r = 0; r < repetitions; ++r) {
+    const auto start = Clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  return median(t);
+}
+
+int steps_for(std::int64_t nodes, bool quick) {
+  // About 2e8 node updates per repetition (2e7 when quick), at least 2 steps.
+  const double target = quick ? 2e7 : 2e8;
+  return std::max(2, static_cast<int>(target / double(nodes)));
+}
+
+template <typename T> const char* precision() {
+  return sizeof(T) == 8 ? "double" : "float";
+}
+
+// Ceiling: every node reads and writes its nine values in place, 2 * 9 * sizeof(T) bytes per node.
+template <typename T> double ceiling_mlups(int n, int threads, const Options& o) {
+  const std::size_t nodes = std::size_t(n) * n;
+  AlignedBuffer<T> buffer(9 * nodes);
+  T* f = buffer.data();
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t i = 0; i < 9 * nodes; ++i) f[i] = T(1) / T(9);
+  const int steps = steps_for(std::int64_t(nodes), o.quick);
+  T* __restrict p[9];
+  for (int a = 0; a < 9; ++a) p[a] = f + a * nodes;
+  const auto count = static_cast<std::ptrdiff_t>(nodes);
+  auto sweep = [&] {
+    for (int s = 0; s < steps; ++s) {
+#pragma omp parallel for simd schedule(static) num_threads(threads)
+      for (std::ptrdiff_t i = 0; i < count; ++i) {
+        T v[9];
+        T sum = T(0);
+        for (int a = 0; a < 9; ++a) {
+          v[a] = p[a][i];
+          sum += v[a];
+        }
+        for (int a = 0; a < 9; ++a) p[a][i] = v[a] + T(1e-7) * (sum - T(1));
+      }
+    }
+  };
+  sweep();
+  const double t = median_seconds(o.repetitions, sweep);
+  return double(nodes) * steps / t * 1e-6;
+}
+
+void print(const std::string& fields) {
+  std::printf("{%s}\n", fields.c_str());
+  std::fflush(stdout);
+}
+
+std::string common(const char* name, const char* prec, int threads, int nx, int ny, double mlups,
+                   double ceiling) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "\"case\": \"%s\", \"precision\": \"%s\", \"threads\": %d, \"nx\": %d, \"ny\": %d, "
+                "\"mlups\": %.1f, \"ceiling_mlups\": %.1f, \"fraction\": %.3f",
+                name, prec, threads, nx, ny, mlups, ceiling, mlups / ceiling);
+  return buf;
+}
+
+LatticeParams bulk_params(int n, int threads) {
+  LatticeParams p;
+  p.nx = n;
+  p.ny = n;
+  p.tau = 0.6;
+  p.threads = threads;
+  return p;
+}
+
+// Median MLUPS of a lattice over the fluid nodes it has.
+template <typename T> double lattice_mlups(Lattice<T>& lat, const Options& o) {
+  const std::int64_t fluid = lat.fluid_nodes();
+  const int steps = steps_for(std::int64_t(lat.nx()) * lat.ny(), o.quick);
+  lat.step(2);
+  const double t = median_seconds(o.repetitions, [&] { lat.step(steps); });
+  return double(fluid) * steps / t * 1e-6;
+}
+
+template <typename T> double cavity_mlups(int n, int threads, const Options& o) {
+  Lattice<T> lat(bulk_params(n, threads));
+  for (Side s : {Side::Left, Side::Right, Side::Bottom}) lat.set_boundary(s, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, {BoundaryKind::Wall, {0.05, 0.0}});
+  return lattice_mlups(lat, o);
+}
+
+template <typename T> void bulk(int n, int threads, const Options& o) {
+  const double ceiling = ceiling_mlups<T>(n, threads, o);
+  const double mlups = cavity_mlups<T>(n, threads, o);
+  print(common("cavity", precision<T>(), threads, n, n, mlups, ceiling));
+}
+
+// A few thousand discs moving through a periodic 1024^2 box; MLUPS per fluid node, against the
+// bulk cavity rate of the same lattice.
+template <typename T> void moving_discs(int threads, const Options& o) {
+  const int n = 1024, count = 3000;
+  const double bulk_rate = cavity_mlups<T>(n, threads, o);
+  Lattice<T> lat(bulk_params(n, threads));
+  std::mt19937 rng(7);
+  // Speeds of DEM grains in lattice units are small; gaps of 4 nodes keep the discs apart for the
+  // whole run, so no fluid pocket is pinched shut.
+  std::uniform_real_distribution<double> pos(0.0, n), rad(3.0, 6.0), vel(-0.001, 0.001);
+  std::vector<std::array<double, 3>> placed;
+  auto image = [n](double d) { return d - n * std::round(d / n); };
+  while (int(placed.size()) < count) {
+    const double x = pos(rng), y = pos(rng), r = rad(rng);
+    bool free = true;
+    for (const auto& d : placed)
+      if (std::hypot(image(d[0] - x), image(d[1] - y)) < d[2] + r + 4.0) {
+        free = false;
+        break;
+      }
+    if (!free) continue;
+    placed.push_back({x, y, r});
+    lat.add_disc(Disc{x, y, vel(rng), vel(rng), vel(rng) / r, r, false, Motion::Moving});
+  }
+  const double mlups = lattice_mlups(lat, o);
+  std::string line = common("moving_discs", precision<T>(), threads, n, n, mlups, bulk_rate);
+  char extra[128];
+  std::snprintf(extra, sizeof extra, ", \"discs\": %d, \"fluid_fraction\": %.3f", count,
+                double(lat.fluid_nodes()) / (double(n) * n));
+  print(line + extra);
+}
+
+// A fixed packing of overlapping discs leaving a fluid fraction of about 0.2: the step cost
+// relative to a full-lattice step should be at most 1.5 f.
+template <typename T> void porous(int threads, const Options& o) {
+  const int n = 1024;
+  LatticeParams p = bulk_params(n, threads);
+  p.body_force = {1e-6, 0.0};
+  Lattice<T> full(p);
+  const double full_rate = lattice_mlups(full, o);
+  Lattice<T> lat(p);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(0.0, n), rad(4.0, 10.0);
+  const double target = 0.2;
+  while (double(lat.fluid_nodes()) / (double(n) * n) > target) {
+    for (int m = 0; m < 200; ++m) lat.add_disc(Disc{pos(rng), pos(rng), 0, 0, 0, rad(rng)});
+  }
+  const double f = double(lat.fluid_nodes()) / (double(n) * n);
+  const double fluid_rate = lattice_mlups(lat, o);
+  // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
+  const double cost = f * full_rate / fluid_rate;
+  std::string line = common("porous", precision<T>(), threads, n, n, fluid_rate, full_rate);
+  char extra[160];
+  std::snprintf(extra, sizeof extra,
+                ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "
+                "\"cost_over_fluid_fraction\": %.2f",
+                lat.disc_count(), f, cost, cost / f);
+  print(line + extra);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      o.quick = true;
+      o.repetitions = 3;
+    } else if (std::strcmp(argv[i], "--help") == 0) {
+      std::printf(
+          "usage: lbm_bench [--quick]\n  one JSON object per line: case, precision, threads, "
+          "nx, ny, mlups, ceiling_mlups, fraction\n");
+      return 0;
+    } else {
+      std::fprintf(stderr, "lbm_bench: unknown argument '%s' (try --help)\n", argv[i]);
+      return 2;
+    }
+  }
+  const int max_threads = std::min(2, omp_get_max_threads());
+  std::vector<int> sizes = {1024};
+  if (!o.quick) sizes.push_back(4096);
+  for (int n : sizes)
+    for (int threads = 1; threads <= max_threads; ++threads) {
+      bulk<double>(n, threads, o);
+      bulk<float>(n, threads, o);
+    }
+  for (int threads = 1; threads <= max_threads; ++threads) {
+    moving_discs<double>(threads, o);
+    porous<double>(threads, o);
+  }
+  return 0;
+}

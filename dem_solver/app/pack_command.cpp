@@ -1,0 +1,67 @@
+#include "pack_command.hpp"
+#include "hf/errors.hpp"
+#include "particles_file.hpp"
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+namespace hf::dem {
+namespace {
+
+double number(const std::map<std::string, std::string>& o, const std::string& key, double fallback,
+              bool required) {
+  auto it = o.find(key);
+  if (it == o.end()) {
+    if (required) throw UsageError("pack: --" + key + " is required");
+    return fallback;
+  }
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(it->second, &used);
+    if (used != it->second.size()) throw std::invalid_argument("");
+    return v;
+  } catch (const std::exception&) {
+    throw UsageError("pack: --" + key + " " + it->second + " is not a number");
+  }
+}
+
+} // namespace
+
+int run_pack(const std::vector<std::string>& options) {
+  std::map<std::string, std::string> o;
+  for (const auto& kv : options) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    static const char* known[] = {"width",         "height", "r-min", "r-max",
+                                  "size-exponent", "hole",   "seed",  "out"};
+    bool ok = false;
+    for (const char* k : known) ok = ok || key == k;
+    if (!ok) throw UsageError("pack: unknown option --" + key);
+    o[key] = kv.substr(eq + 1);
+  }
+  PackingParams pp;
+  pp.width = number(o, "width", 0, true);
+  pp.height = number(o, "height", 0, true);
+  pp.r_min = number(o, "r-min", 0, true);
+  pp.r_max = number(o, "r-max", 0, true);
+  pp.size_exponent = number(o, "size-exponent", 0, false);
+  pp.seed = std::uint64_t(number(o, "seed", 1, false));
+  if (o.count("hole")) {
+    std::istringstream in(o["hole"]);
+    char c1 = 0, c2 = 0;
+    if (!(in >> pp.hole_x >> c1 >> pp.hole_y >> c2 >> pp.hole_radius) || c1 != ',' || c2 != ',')
+      throw UsageError("pack: --hole takes X,Y,R");
+  }
+  if (!o.count("out")) throw UsageError("pack: --out FILE.h5 is required");
+  pp.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Packing pk = generate_packing(pp);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_particles_file(o["out"], pk);
+  std::printf("pack: %zu discs, porosity %.4f, mean coordination %.3f, %.2f s -> %s\n", pk.x.size(),
+              pk.porosity, pk.coordination, s, o["out"].c_str());
+  return 0;
+}
+
+} // namespace hf::dem

@@ -1,0 +1,266 @@
+#include "lbm_run.hpp"
+#include "hf/cp/protocol_error.hpp"
+#include "hf/errors.hpp"
+#include "hf/output_schema.hpp"
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace hf::lbm {
+namespace {
+
+std::string run_folder(const CaseFile& c) {
+  std::string folder = c.section("output", output_schema()).text("folder");
+  if (folder.empty()) {
+    const std::filesystem::path p(c.name());
+    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
+    folder =
+        "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + "_lbm";
+  }
+  std::filesystem::create_directories(folder);
+  return folder;
+}
+
+// Force and torque of every disc in model units, as (fx, fy, torque) rows.
+template <typename T>
+std::vector<double> disc_forces(const Lattice<T>& lat, const UnitConverter& u) {
+  std::vector<double> out;
+  out.reserve(3 * std::size_t(lat.disc_count()));
+  for (int k = 0; k < lat.disc_count(); ++k) {
+    const auto f = lat.force(k);
+    out.push_back(u.force_to_model(f[0]));
+    out.push_back(u.force_to_model(f[1]));
+    out.push_back(u.torque_to_model(lat.torque(k)));
+  }
+  return out;
+}
+
+template <typename T> int run_standalone_typed(const CaseFile& c, const LbmCase& lc) {
+  const UnitConverter& u = *lc.units;
+  const std::int64_t steps = std::int64_t(std::ceil(lc.end_time / u.dt() - 1e-9));
+  auto lat = build_lattice<T>(lc);
+  const double interval_in = c.section("output", output_schema()).real("interval");
+  const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;
+  const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / u.dt()));
+  const std::string dir = run_folder(c);
+  LbmOutput out(dir, c.text(), lc);
+  std::FILE* series = std::fopen((dir + "/lbm_series.csv").c_str(), "w");
+  if (!series) throw RunError(dir + "/lbm_series.csv: cannot create");
+  std::fprintf(series, "time,step,max_mach,mass,injected_mass,region_pressure");
+  for (int k = 0; k < lat->disc_count(); ++k) std::fprintf(series, ",fx%d,fy%d,torque%d", k, k, k);
+  std::fprintf(series, "\n");
+  std::int64_t index = 0;
+  out.write(*lat, index++, 0.0, {});
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  try {
+    for (std::int64_t done = 0; done < steps;) {
+      const std::int64_t chunk = std::min({lc.series_every, steps - done, every - done % every});
+      lat->reset_forces();
+      lat->step(int(chunk));
+      done += chunk;
+      const double t = double(done) * u.dt();
+      const auto forces = disc_forces(*lat, u);
+      std::fprintf(series, "%.10g,%lld,%.6g,%.10g,%.10g,%.10g", t, static_cast<long long>(done),
+                   lat->health().max_mach, u.mass_to_model(lat->total_mass()),
+                   u.mass_to_model(lat->injected_mass()),
+                   lc.injection.mode == InjectionMode::None
+                       ? 0.0
+                       : u.pressure_to_model(lat->region_pressure() - d2q9::cs2 * lc.params.rho0));
+      for (double f : forces) std::fprintf(series, ",%.10g", f);
+      std::fprintf(series, "\n");
+      if (done % every == 0 || done == steps) out.write(*lat, index++, t, forces);
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last).count() > 2 || done == steps) {
+        last = now;
+        const double el = std::chrono::duration<double>(now - t0).count();
+        std::printf("step %lld/%lld  t=%.5g  Ma_max=%.4f  %.1f MLUPS\n",
+                    static_cast<long long>(done), static_cast<long long>(steps), t,
+                    lat->health().max_mach,
+                    el > 0 ? double(done) * lc.params.nx * lc.params.ny / el / 1e6 : 0.0);
+        std::fflush(stdout);
+      }
+    }
+  } catch (...) {
+    std::fclose(series);
+    throw;
+  }
+  std::fclose(series);
+  return 0;
+}
+
+template <typename T> class LbmParticipant : public cp::Participant {
+public:
+  void configure(const cp::CaseText& text, cp::Message& reply) override {
+    const CaseFile c = CaseFile::from_text(text.text, text.name, text.overrides);
+    c.allow_sections({"dem", "lbm", "coupling", "output"});
+    case_ = read_lbm_case(c);
+    print_derived(case_, std::cout);
+    const UnitConverter& u = *case_.units;
+    reply.set("dt", u.dt());
+    reply.set("derived.tau", u.tau());
+    reply.set("derived.dx", u.dx());
+    reply.set("derived.mach", u.mach());
+    reply.set("derived.reynolds", u.reynolds());
+    reply.set("derived.sound_speed", u.dx() / (u.dt() * std::sqrt(3.0)));
+    // Weakly compressible range: density within 10 % of the reference.
+    reply.set("derived.pressure_limit", u.pressure_to_model(0.1 * d2q9::cs2 * case_.params.rho0));
+    reply.set("derived.lattice",
+              std::to_string(case_.params.nx) + "x" + std::to_string(case_.params.ny));
+    std::filesystem::create_directories(text.run_dir);
+    out_ = std::make_unique<LbmOutput>(text.run_dir, c.text(), case_);
+    lat_ = build_lattice<T>(case_);
+  }
+
+  void set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) override {
+    if (std::abs(dt - case_.units->dt()) > 1e-12 * case_.units->dt())
+      throw UsageError("the orchestrator imposes an LBM step of " + std::to_string(dt) +
+                       " but the lattice's is " + std::to_string(case_.units->dt()) +
+                       " (fixed by dx, tau and nu)");
+    steps_per_window_ = steps_per_window;
+  }
+
+  bool owns_particles() const override { return false; }
+
+  void receive_particles(const cp::ParticleSet& set) override {
+    first_particle_ = lat_->disc_count();
+    for (std::size_t k = 0; k < set.size(); ++k)
+      lat_->add_disc(disc_of(set.x[2 * k], set.x[2 * k + 1], set.v[2 * k], set.v[2 * k + 1],
+                             set.omega[k], set.radius[k]));
+    radius_ = set.radius;
+    set_initial_state(*lat_, case_);
+    if (case_.injection.mode != InjectionMode::None) lat_->set_injection(case_.injection);
+  }
+
+  cp::Message step(const cp::Message& m) override {
+    cp::kinematics_from(m, kin_);
+    for (std::size_t k = 0; k < kin_.size(); ++k) {
+      const std::uint32_t i = kin_.index[k];
+      if (i >= radius_.size())
+        throw cp::ProtocolError("STEP: particle index " + std::to_string(i) + " out of range (" +
+                                std::to_string(radius_.size()) + " particles)");
+      lat_->update_disc(first_particle_ + int(i),
+                        disc_of(kin_.x[2 * k], kin_.x[2 * k + 1], kin_.v[2 * k], kin_.v[2 * k + 1],
+                                kin_.omega[k], radius_[i]));
+    }
+    lat_->reset_forces();
+    lat_->step(int(steps_per_window_));
+    const UnitConverter& u = *case_.units;
+    const std::size_t n = radius_.size();
+    forces_.index.resize(n);
+    forces_.force.resize(2 * n);
+    forces_.torque.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto f = lat_->force(first_particle_ + int(i));
+      forces_.index[i] = std::uint32_t(i);
+      forces_.force[2 * i] = u.force_to_model(f[0]);
+      forces_.force[2 * i + 1] = u.force_to_model(f[1]);
+      forces_.torque[i] = u.torque_to_model(lat_->torque(first_particle_ + int(i)));
+    }
+    cp::Message r = cp::to_message(forces_, cp::MessageType::Result, m.window);
+    r.set("t", double(lat_->time_step()) * u.dt());
+    r.set("steps", std::int64_t(lat_->time_step()));
+    r.set("max_mach", lat_->health().max_mach);
+    if (case_.injection.mode != InjectionMode::None) {
+      r.set("borehole_pressure",
+            u.pressure_to_model(lat_->region_pressure() - d2q9::cs2 * case_.params.rho0));
+      r.set("injected_mass", u.mass_to_model(lat_->injected_mass()));
+    }
+    return r;
+  }
+
+  std::string output(std::uint64_t, double t, std::int64_t index) override {
+    std::vector<double> f;
+    for (std::size_t i = 0; i < forces_.size(); ++i)
+      f.insert(f.end(), {forces_.force[2 * i], forces_.force[2 * i + 1], forces_.torque[i]});
+    return out_->write(*lat_, index, t, f);
+  }
+
+  void finish(const std::string&) override {}
+
+private:
+  Disc disc_of(double x, double y, double vx, double vy, double omega, double r) const {
+    const UnitConverter& u = *case_.units;
+    Disc d;
+    d.x = case_.to_lattice_x(x);
+    d.y = case_.to_lattice_y(y);
+    d.vx = u.velocity_to_lattice(vx);
+    d.vy = u.velocity_to_lattice(vy);
+    d.omega = omega * u.dt();
+    d.radius = r / u.dx();
+    d.motion = Motion::Moving;
+    return d;
+  }
+
+  LbmCase case_;
+  std::unique_ptr<Lattice<T>> lat_;
+  std::unique_ptr<LbmOutput> out_;
+  std::int64_t steps_per_window_ = 1;
+  int first_particle_ = 0;
+  std::vector<double> radius_;
+  cp::Kinematics kin_;
+  cp::Forces forces_;
+};
+
+// Reads the precision from the case before building the participant of that type.
+class PrecisionDispatch : public cp::Participant {
+public:
+  void configure(const cp::CaseText& text, cp::Message& reply) override {
+    const CaseFile c = CaseFile::from_text(text.text, text.name, text.overrides);
+    const bool single = c.section("lbm", lbm_schema()).text("precision") == "float";
+    if (single)
+      impl_ = std::make_unique<LbmParticipant<float>>();
+    else
+      impl_ = std::make_unique<LbmParticipant<double>>();
+    impl_->configure(text, reply);
+  }
+  void set_steps(double dt, std::int64_t n, std::int64_t w, double t0) override {
+    impl_->set_steps(dt, n, w, t0);
+  }
+  bool owns_particles() const override { return false; }
+  void receive_particles(const cp::ParticleSet& s) override { impl_->receive_particles(s); }
+  cp::Message step(const cp::Message& m) override { return impl_->step(m); }
+  std::string output(std::uint64_t w, double t, std::int64_t i) override {
+    return impl_->output(w, t, i);
+  }
+  void finish(const std::string& reason) override {
+    if (impl_) impl_->finish(reason);
+  }
+
+private:
+  std::unique_ptr<cp::Participant> impl_;
+};
+
+} // namespace
+
+void print_derived(const LbmCase& lc, std::ostream& out) {
+  out << "lbm: lattice " << lc.params.nx << " x " << lc.params.ny << ", "
+      << (lc.params.collision == Collision::Bgk ? "BGK" : "TRT") << ", "
+      << (lc.single_precision ? "float" : "double") << ", " << lc.discs.size() << " discs\n";
+  std::string s = lc.units->summary();
+  for (std::size_t pos = 0, end; pos < s.size(); pos = end + 1) {
+    end = s.find('\n', pos);
+    if (end == std::string::npos) end = s.size();
+    out << "lbm: " << s.substr(pos, end - pos) << "\n";
+  }
+}
+
+int run_standalone(const CaseFile& c, bool check_only) {
+  const LbmCase lc = read_lbm_case(c);
+  print_derived(lc, std::cout);
+  if (!(lc.end_time > 0))
+    throw UsageError(c.name() + ": [lbm] end_time must be positive for a standalone run");
+  std::cout << "lbm: " << std::int64_t(std::ceil(lc.end_time / lc.units->dt() - 1e-9))
+            << " steps to t = " << lc.end_time << "\n";
+  if (check_only) return 0;
+  return lc.single_precision ? run_standalone_typed<float>(c, lc)
+                             : run_standalone_typed<double>(c, lc);
+}
+
+std::unique_ptr<cp::Participant> make_participant() {
+  return std::make_unique<PrecisionDispatch>();
+}
+
+} // namespace hf::lbm

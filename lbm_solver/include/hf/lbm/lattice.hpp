@@ -1,0 +1,184 @@
+// A D2Q9 lattice Boltzmann fluid with side boundaries, discs as moving curved walls and injection.
+// Everything is in lattice units (dx = dt = 1); see units.hpp for the conversion from model units.
+// T is the storage and arithmetic type of the populations (float or double); forces, torques and
+// masses are accumulated in double.
+#pragma once
+#include "hf/lbm/aligned_buffer.hpp"
+#include "hf/lbm/d2q9.hpp"
+#include "hf/lbm/params.hpp"
+
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace hf::lbm {
+
+enum class NodeKind : std::uint8_t { Fluid = 0, Wall = 1, Particle = 2 };
+
+// Health figures of the last step; a step that breaks them throws hf::RunError.
+struct Health {
+  std::int64_t step = 0;
+  double max_mach = 0.0; // max |u| / c_s over the fluid nodes
+};
+
+template <typename T> class Lattice {
+public:
+  // Below these sizes a loop runs on one thread: on a shared machine a parallel region costs more
+  // than the work it splits.
+  static constexpr std::int64_t min_parallel_nodes = 1 << 15;
+  static constexpr int min_parallel_discs = 16;
+  static constexpr std::size_t min_parallel_links = 1 << 13;
+
+  explicit Lattice(const LatticeParams& params);
+
+  // Geometry and boundaries. All sides start periodic; a side set to Periodic pairs its opposite.
+  void set_boundary(Side side, const SideBoundary& boundary);
+  const SideBoundary& boundary(Side side) const { return sides_[static_cast<int>(side)]; }
+  void set_solid(int i, int j, bool solid);  // static solid mask (walls, porous matrix)
+  int add_disc(const Disc& disc);            // returns the disc's index
+  void update_disc(int k, const Disc& disc); // a new state, e.g. from a coupled DEM
+  Disc disc(int k) const;
+  int disc_count() const { return static_cast<int>(px_.size()); }
+  void set_injection(const Injection& injection);
+
+  // Initial state: equilibrium at (rho, ux, uy) on every fluid node.
+  void set_equilibrium(double rho, double ux, double uy);
+  void set_node_equilibrium(int i, int j, double rho, double ux, double uy);
+
+  // Advance n steps. Throws hf::RunError (what, node, step) if the fluid goes unstable.
+  void step(int n = 1);
+  std::int64_t time_step() const { return step_; }
+
+  // Hydrodynamic force and torque on disc k, averaged over the steps since reset_forces().
+  std::array<double, 2> force(int k) const;
+  double torque(int k) const;
+  void reset_forces();
+  std::int64_t force_steps() const { return force_steps_; }
+
+  // Fields at the last step. Non-fluid nodes report rho0 and zero velocity.
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  NodeKind kind(int i, int j) const { return static_cast<NodeKind>(kind_[index(i, j)]); }
+  double density(int i, int j) const;
+  std::array<double, 2> velocity(int i, int j) const;
+  // Row-major arrays of nx * ny values, i fastest.
+  void density_field(std::vector<double>& rho) const;
+  void velocity_field(std::vector<double>& ux, std::vector<double>& uy) const;
+  void kind_field(std::vector<std::uint8_t>& kind) const;
+  double total_mass() const; // sum of density over the fluid nodes
+  std::int64_t fluid_nodes() const;
+
+  Health health() const { return health_; }
+  double injected_mass() const { return injected_mass_; }
+  double region_pressure() const; // mean c_s^2 rho over the injection region's fluid nodes
+
+  const LatticeParams& params() const { return params_; }
+
+private:
+  struct Run {
+    std::int32_t begin, end; // padded node indices [begin, end) of fluid nodes in one row
+  };
+  // One boundary link of a disc, a flat record so the link pass streams through memory: fluid
+  // node x_f, solid node x_b, next node x_ff = x_f - e_a (x_f itself where x_ff is not fluid),
+  // direction a towards the solid, whether Yu's interpolation applies, the weights of Yu et al.
+  // 2003 Eq. 5 (from the wall fraction delta; plain bounce-back is the weights 0, 1, 0, 1), the
+  // wall point relative to the disc centre and x_f - x_c when the link was built.
+  struct Link {
+    std::int32_t node, target, far;
+    std::uint8_t dir, interpolated;
+    T w_arrived, w_in, w_away, w_wall;
+    T rx, ry;
+    double ox, oy;
+  };
+  struct MaskLinks {
+    std::vector<std::int32_t> node, target;
+    std::vector<std::uint8_t> dir;
+  };
+
+  std::size_t index(int i, int j) const {
+    return static_cast<std::size_t>(j + 1) * stride_ + static_cast<std::size_t>(i + 1);
+  }
+  T* f(int a) { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
+  const T* f(int a) const { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
+  T* f_next(int a) { return pop_[1 - cur_].data() + static_cast<std::size_t>(a) * n_; }
+  bool periodic_x() const { return sides_[0].kind == BoundaryKind::Periodic; }
+  bool periodic_y() const { return sides_[2].kind == BoundaryKind::Periodic; }
+  // Padded index of (i, j) after periodic wrapping; a ghost node where the side is not periodic.
+  std::size_t wrapped(int i, int j) const;
+  void node_moments(std::size_t node, double& rho, double& ux, double& uy) const;
+  int threads() const; // OpenMP threads for the parallel loops
+  // Visit the in-domain nodes whose centre lies between radii r_in and r_out of disc k (nearest
+  // periodic image), as fn(i, j, node) with i, j unwrapped around the disc centre.
+  template <typename Fn> void for_band(int k, double r_in, double r_out, Fn&& fn) const;
+
+  // Step phases, each in its own source file.
+  void move_discs();                                      // geometry.cpp
+  void paint_disc(int k, double margin, bool account);    // geometry.cpp
+  void settle_released(bool account);                     // geometry.cpp
+  void reclaim_overlapped();                              // geometry.cpp
+  void mark_links_near_changes();                         // geometry.cpp
+  void build_bins(double margin);                         // geometry.cpp
+  const std::vector<int>& bin_of(std::size_t node) const; // geometry.cpp
+  double surface_distance(int k, std::size_t node) const; // geometry.cpp
+  bool covers(int k, std::size_t node) const;             // geometry.cpp
+  void update_links(int k);                               // geometry.cpp
+  static void set_link_weights(Link& link, double delta); // geometry.cpp
+  void build_links(int k);                                // geometry.cpp
+  void build_mask_links();                                // geometry.cpp
+  void rebuild_runs(int j);                               // geometry.cpp
+  void refresh_geometry();                                // geometry.cpp
+  void apply_disc_links();                                // curved_boundary.cpp
+  void apply_mask_links();                                // curved_boundary.cpp
+  void apply_periodic();                                  // side_boundaries.cpp
+  void apply_side(Side side);                             // side_boundaries.cpp
+  void stream_collide();                                  // stream_collide.cpp
+  void inject();                                          // injection.cpp
+  void check_health();                                    // health.cpp
+  [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp
+
+  LatticeParams params_;
+  int nx_, ny_;
+  std::size_t stride_, n_;
+  std::array<AlignedBuffer<T>, 2> pop_; // pop_[c][a * n_ + node], post-collision populations
+  int cur_ = 0;
+  AlignedBuffer<T> density_; // density of the fluid nodes at the last step, when density_valid_
+  bool density_valid_ = false;
+  std::vector<std::uint8_t> kind_;
+  std::vector<std::int32_t> owner_; // disc owning a Particle node, -1 otherwise
+  std::vector<std::vector<Run>> runs_;
+  std::vector<std::uint8_t> row_dirty_;
+  bool mask_dirty_ = true;
+  std::array<SideBoundary, 4> sides_;
+
+  // Discs, structure-of-arrays.
+  std::vector<double> px_, py_, pvx_, pvy_, pomega_, pr_;
+  std::vector<std::uint8_t> pinverse_, pmoving_;
+  std::vector<std::uint8_t> pdirty_; // links to rebuild: nodes near the disc changed side
+  std::vector<std::uint8_t> pmoved_; // moved this step: links to update in place
+  std::vector<double> bx_, by_;      // centre when the links were built
+  std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
+  std::vector<double> ptravel_;      // distance the surface moved since the last paint
+  std::vector<double> fx_sum_, fy_sum_, t_sum_;
+  std::vector<std::vector<Link>> links_;
+  std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
+  std::vector<std::int32_t> changed_; // nodes that changed side in the current geometry update
+  static constexpr int bin_size = 16; // coarse grid of disc bounding boxes, for overlaps
+  std::vector<std::vector<int>> bins_;
+  std::vector<int> inverse_discs_;
+  MaskLinks mask_links_;
+  std::int64_t force_steps_ = 0;
+
+  Injection injection_;
+  std::vector<std::int32_t> region_;
+  double ramp_start_ = 0.0;
+  std::int64_t ramp_step0_ = 0;
+  double injected_mass_ = 0.0;
+
+  std::int64_t step_ = 0;
+  Health health_;
+  double max_u2_ = 0.0;
+  std::int64_t bad_nodes_ = 0;
+};
+
+} // namespace hf::lbm

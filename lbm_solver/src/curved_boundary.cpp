@@ -1,0 +1,81 @@
+// Curved particle walls: Yu et al. (2003) interpolated bounce-back on each disc link, written into
+// the solid node's slot so the bulk pull finds it, with the Galilean-invariant momentum exchange of
+// Wen et al. (2014) for the force and torque; plain bounce-back on the static solid mask.
+#include "hf/lbm/lattice.hpp"
+
+namespace hf::lbm {
+
+template <typename T> void Lattice<T>::apply_disc_links() {
+  using namespace d2q9;
+  const int nd = disc_count();
+  T* fa[q];
+  for (int a = 0; a < q; ++a) fa[a] = f(a);
+  const T* density = density_.data();
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
+  for (int k = 0; k < nd; ++k) {
+    const std::vector<Link>& links = links_[k];
+    const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
+    double force_x = 0.0, force_y = 0.0, torque = 0.0;
+    std::int32_t rho_node = -1;
+    T rho_w = T(0);
+    for (const Link& link : links) {
+      const std::size_t xf = static_cast<std::size_t>(link.node);
+      const int a = link.dir, b = opposite[a];
+      const T rx = link.rx, ry = link.ry;
+      // Surface velocity at the cut point, v + omega x (x_w - x_c).
+      const T uwx = vx - om * ry, uwy = vy + om * rx;
+      const T eu = T(ex[a]) * uwx + T(ey[a]) * uwy;
+      T wall_term = T(0);
+      if (eu != T(0)) {
+        if (density_valid_) {
+          rho_w = density[xf];
+        } else if (link.node != rho_node) {
+          rho_w = T(0);
+          for (int c = 0; c < q; ++c) rho_w += fa[c][xf];
+          rho_node = link.node;
+        }
+        wall_term = T(6.0 * w[a]) * rho_w * eu;
+      }
+      // Yu et al. 2003 (the seed's Eq. 5) with the weights of the link, all values after
+      // streaming: f_a(x_b) is what x_f sent towards the wall, f_a(x_f) what arrived from x_ff,
+      // f_abar(x_ff) what x_f sent away from the wall. Plain bounce-back where x_ff is not fluid.
+      const T f_in = fa[a][xf];
+      const T f_arrived = fa[a][static_cast<std::size_t>(link.far)];
+      const T f_away = fa[b][xf];
+      const T f_out = link.w_arrived * f_arrived + link.w_in * f_in + link.w_away * f_away -
+                      link.w_wall * wall_term;
+      fa[b][static_cast<std::size_t>(link.target)] = f_out;
+      // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out.
+      const double lfx = double(ex[a]) * (f_in + f_out) - double(uwx) * (f_in - f_out);
+      const double lfy = double(ey[a]) * (f_in + f_out) - double(uwy) * (f_in - f_out);
+      force_x += lfx;
+      force_y += lfy;
+      torque += double(rx) * lfy - double(ry) * lfx;
+    }
+    fx_sum_[k] += force_x;
+    fy_sum_[k] += force_y;
+    t_sum_[k] += torque;
+  }
+}
+
+template <typename T> void Lattice<T>::apply_mask_links() {
+  using namespace d2q9;
+  const std::size_t nl = mask_links_.node.size();
+  T* fa[q];
+  for (int a = 0; a < q; ++a) fa[a] = f(a);
+  const std::uint8_t* kind = kind_.data();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nl >= min_parallel_links)
+  for (std::size_t l = 0; l < nl; ++l) {
+    const std::size_t xf = static_cast<std::size_t>(mask_links_.node[l]);
+    if (kind[xf] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue; // covered by a disc
+    const int a = mask_links_.dir[l];
+    fa[opposite[a]][static_cast<std::size_t>(mask_links_.target[l])] = fa[a][xf];
+  }
+}
+
+template void Lattice<float>::apply_disc_links();
+template void Lattice<double>::apply_disc_links();
+template void Lattice<float>::apply_mask_links();
+template void Lattice<double>::apply_mask_links();
+
+} // namespace hf::lbm

@@ -1,0 +1,424 @@
+// Disc geometry on the lattice: painting discs onto nodes, nodes that change side as a disc
+// moves, the boundary links of discs and of the solid mask, and the per-row runs of fluid nodes.
+#include "hf/lbm/lattice.hpp"
+
+#include "hf/errors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace hf::lbm {
+
+namespace {
+
+constexpr auto fluid = static_cast<std::uint8_t>(NodeKind::Fluid);
+constexpr auto wall = static_cast<std::uint8_t>(NodeKind::Wall);
+constexpr auto particle = static_cast<std::uint8_t>(NodeKind::Particle);
+
+// Index range [lo, hi] of the one period of an axis nearest to centre c (nodes at k + 1/2), or
+// the domain itself when the axis is not periodic.
+void axis_window(double c, int n, bool periodic, int& lo, int& hi) {
+  if (periodic) {
+    lo = static_cast<int>(std::ceil(c - 0.5 * n - 0.5));
+    hi = lo + n - 1;
+  } else {
+    lo = 0;
+    hi = n - 1;
+  }
+}
+
+} // namespace
+
+template <typename T>
+template <typename Fn>
+void Lattice<T>::for_band(int k, double r_in, double r_out, Fn&& fn) const {
+  const double x = px_[k], y = py_[k];
+  int i_min, i_max, j_min, j_max;
+  axis_window(x, nx_, periodic_x(), i_min, i_max);
+  axis_window(y, ny_, periodic_y(), j_min, j_max);
+  const int j_lo = std::max(j_min, static_cast<int>(std::floor(y - r_out - 0.5)));
+  const int j_hi = std::min(j_max, static_cast<int>(std::ceil(y + r_out - 0.5)));
+  for (int j = j_lo; j <= j_hi; ++j) {
+    const double dy = j + 0.5 - y;
+    if (dy * dy > r_out * r_out) continue;
+    const double half_out = std::sqrt(r_out * r_out - dy * dy);
+    const int i_lo = std::max(i_min, static_cast<int>(std::ceil(x - half_out - 0.5)));
+    const int i_hi = std::min(i_max, static_cast<int>(std::floor(x + half_out - 0.5)));
+    // Nodes deeper than r_in cannot change side or touch a link: skip the interior interval.
+    int skip_lo = i_hi + 1, skip_hi = i_hi;
+    if (r_in > 0.0 && dy * dy < r_in * r_in) {
+      const double half_in = std::sqrt(r_in * r_in - dy * dy);
+      skip_lo = static_cast<int>(std::floor(x - half_in - 0.5)) + 1;
+      skip_hi = static_cast<int>(std::ceil(x + half_in - 0.5)) - 1;
+    }
+    const int jw = periodic_y() ? (j % ny_ + ny_) % ny_ : j;
+    const int shift = periodic_x() ? ((i_lo % nx_ + nx_) % nx_) - i_lo : 0;
+    for (int i = i_lo; i <= i_hi; ++i) {
+      if (i == skip_lo && skip_hi >= skip_lo) {
+        i = skip_hi;
+        continue;
+      }
+      int iw = i + shift; // the window spans one period, so one wrap at most
+      if (iw >= nx_) iw -= nx_;
+      fn(i, j, index(iw, jw));
+    }
+  }
+}
+
+template <typename T> void Lattice<T>::move_discs() {
+  bool moved = false;
+  for (int k = 0; k < disc_count(); ++k) {
+    if (!pmoving_[k] || (pvx_[k] == 0.0 && pvy_[k] == 0.0)) continue;
+    px_[k] += pvx_[k];
+    py_[k] += pvy_[k];
+    if (periodic_x()) px_[k] -= nx_ * std::floor(px_[k] / nx_);
+    if (periodic_y()) py_[k] -= ny_ * std::floor(py_[k] / ny_);
+    if (px_[k] < 0.0 || px_[k] > nx_ || py_[k] < 0.0 || py_[k] > ny_)
+      throw RunError("lbm: disc " + std::to_string(k) + " left the domain at step " +
+                     std::to_string(step_) + " (centre " + std::to_string(px_[k]) + ", " +
+                     std::to_string(py_[k]) + ")");
+    pmoved_[k] = 1;
+    ptravel_[k] += std::hypot(pvx_[k], pvy_[k]);
+    // Only nodes within the distance travelled since the last paint can have changed side.
+    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);
+    moved = true;
+  }
+  if (moved || !released_.empty() || !changed_.empty()) settle_released(true);
+}
+
+template <typename T> void Lattice<T>::paint_disc(int k, double margin, bool account) {
+  const double r = pr_[k];
+  const bool inverse = pinverse_[k];
+  double slack = margin;
+  for_band(k, r - margin, r + margin, [&](int i, int j, std::size_t node) {
+    if (kind_[node] == wall) return;
+    const double rx = i + 0.5 - px_[k], ry = j + 0.5 - py_[k];
+    const double d2 = rx * rx + ry * ry;
+    slack = std::min(slack, std::abs(std::sqrt(d2) - r));
+    const bool inside = inverse ? d2 > r * r : d2 < r * r;
+    std::int32_t& owner = owner_[node];
+    if (owner == k && !inside) {
+      owner = -1;
+      released_.emplace_back(static_cast<std::int32_t>(node), k);
+    } else if (owner == -1 && inside) {
+      changed_.push_back(static_cast<std::int32_t>(node));
+      if (kind_[node] == fluid && account) {
+        // A covered node hands its fluid momentum to the disc (Lallemand & Luo 2003).
+        double rho, ux, uy;
+        node_moments(node, rho, ux, uy);
+        fx_sum_[k] += rho * ux;
+        fy_sum_[k] += rho * uy;
+        t_sum_[k] += rx * rho * uy - ry * rho * ux;
+      }
+      kind_[node] = particle;
+      owner = k;
+      row_dirty_[static_cast<std::size_t>(node / stride_ - 1)] = 1;
+    }
+  });
+  // No node can change side until the surface has travelled as far as the nearest node.
+  pslack_[k] = slack;
+  ptravel_[k] = 0.0;
+}
+
+template <typename T> bool Lattice<T>::covers(int m, std::size_t node) const {
+  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  double rx = i + 0.5 - px_[m], ry = j + 0.5 - py_[m];
+  if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
+  if (periodic_y()) ry -= ny_ * std::round(ry / ny_);
+  const double d2 = rx * rx + ry * ry, r2 = pr_[m] * pr_[m];
+  return pinverse_[m] ? d2 > r2 : d2 < r2;
+}
+
+namespace {
+
+// Cells of size `cell` along one axis touched by [lo, hi], wrapped on a periodic axis of length n.
+void axis_cells(double lo, double hi, int n, bool periodic, int cell, std::vector<int>& out) {
+  out.clear();
+  const int cells = (n + cell - 1) / cell;
+  for (double x = lo;; x = std::min(hi, x + cell)) {
+    double w = periodic ? x - n * std::floor(x / n) : std::min(std::max(x, 0.0), n - 1.0);
+    const int c = std::min(cells - 1, static_cast<int>(w / cell));
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+    if (x >= hi) break;
+  }
+}
+
+} // namespace
+
+template <typename T> void Lattice<T>::build_bins(double margin) {
+  const int cx = (nx_ + bin_size - 1) / bin_size, cy = (ny_ + bin_size - 1) / bin_size;
+  bins_.assign(static_cast<std::size_t>(cx) * cy, {});
+  inverse_discs_.clear();
+  std::vector<int> xs, ys;
+  for (int m = 0; m < disc_count(); ++m) {
+    if (pinverse_[m]) {
+      inverse_discs_.push_back(m);
+      continue;
+    }
+    const double reach = pr_[m] + margin;
+    axis_cells(px_[m] - reach, px_[m] + reach, nx_, periodic_x(), bin_size, xs);
+    axis_cells(py_[m] - reach, py_[m] + reach, ny_, periodic_y(), bin_size, ys);
+    for (const int bj : ys)
+      for (const int bi : xs) bins_[static_cast<std::size_t>(bj) * cx + bi].push_back(m);
+  }
+}
+
+template <typename T> const std::vector<int>& Lattice<T>::bin_of(std::size_t node) const {
+  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  const int cx = (nx_ + bin_size - 1) / bin_size;
+  return bins_[static_cast<std::size_t>(j / bin_size) * cx + i / bin_size];
+}
+
+template <typename T> double Lattice<T>::surface_distance(int m, std::size_t node) const {
+  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  double rx = i + 0.5 - px_[m], ry = j + 0.5 - py_[m];
+  if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
+  if (periodic_y()) ry -= ny_ * std::round(ry / ny_);
+  return std::abs(std::sqrt(rx * rx + ry * ry) - pr_[m]);
+}
+
+template <typename T> void Lattice<T>::reclaim_overlapped() {
+  // A node that one disc released may still lie inside another (overlapping discs).
+  for (const auto& [node32, former] : released_) {
+    const auto node = static_cast<std::size_t>(node32);
+    if (owner_[node] != -1) continue;
+    for (const int m : bin_of(node))
+      if (m != former && covers(m, node)) {
+        owner_[node] = m;
+        break;
+      }
+    for (const int m : inverse_discs_)
+      if (owner_[node] == -1 && m != former && covers(m, node)) owner_[node] = m;
+  }
+}
+
+template <typename T> void Lattice<T>::mark_links_near_changes() {
+  // A node that changed side invalidates the links of every disc whose surface is within reach
+  // of it (its own disc, and neighbours whose x_f or x_ff it was).
+  if (changed_.empty()) return;
+  if (disc_count() == 1) {
+    pdirty_[0] = 1;
+  } else {
+    for (const std::int32_t node : changed_) {
+      for (const int m : bin_of(static_cast<std::size_t>(node)))
+        if (surface_distance(m, static_cast<std::size_t>(node)) < 3.0) pdirty_[m] = 1;
+      for (const int m : inverse_discs_)
+        if (surface_distance(m, static_cast<std::size_t>(node)) < 3.0) pdirty_[m] = 1;
+    }
+  }
+  changed_.clear();
+}
+
+template <typename T> void Lattice<T>::settle_released(bool account) {
+  using namespace d2q9;
+  if (released_.empty() && changed_.empty()) return;
+  if (disc_count() > 1) build_bins(3.0);
+  if (disc_count() > 1) reclaim_overlapped();
+  std::vector<double> rho_new(released_.size(), params_.rho0);
+  for (std::size_t r = 0; r < released_.size(); ++r) {
+    const std::size_t node = static_cast<std::size_t>(released_[r].first);
+    if (owner_[node] != -1) continue;
+    double sum = 0.0;
+    int count = 0;
+    for (int a = 1; a < q; ++a) {
+      const std::size_t nb = node + ey[a] * stride_ + ex[a];
+      if (kind_[nb] != fluid) continue;
+      double rho, ux, uy;
+      node_moments(nb, rho, ux, uy);
+      sum += rho;
+      ++count;
+    }
+    if (count > 0) rho_new[r] = sum / count;
+  }
+  for (std::size_t r = 0; r < released_.size(); ++r) {
+    const std::size_t node = static_cast<std::size_t>(released_[r].first);
+    changed_.push_back(released_[r].first);
+    if (owner_[node] != -1) continue;
+    const int k = released_[r].second;
+    // A new fluid node starts at equilibrium with the disc's surface velocity and the mean density
+    // of its fluid neighbours (Aidun, Lu & Ding 1998); the disc pays for that momentum.
+    const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+    double rx = i + 0.5 - px_[k], ry = j + 0.5 - py_[k];
+    if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
+    if (periodic_y()) ry -= ny_ * std::round(ry / ny_);
+    const double ux = pvx_[k] - pomega_[k] * ry, uy = pvy_[k] + pomega_[k] * rx;
+    const double rho = rho_new[r];
+    for (int a = 0; a < q; ++a) f(a)[node] = equilibrium<T>(a, T(rho), T(ux), T(uy));
+    density_[node] = T(rho);
+    if (account) {
+      fx_sum_[k] -= rho * ux;
+      fy_sum_[k] -= rho * uy;
+      t_sum_[k] -= rx * rho * uy - ry * rho * ux;
+    }
+    kind_[node] = fluid;
+    row_dirty_[static_cast<std::size_t>(j)] = 1;
+  }
+  released_.clear();
+  mark_links_near_changes();
+}
+
+namespace {
+
+// Wall fraction delta along link a from a fluid node at offset (fx, fy) from the centre (the seed's
+// Eq. 4): the root in [0, 1] of |x_f + t e_a - x_c| = r, the near root outside a disc, the far one
+// inside an inverse disc.
+double wall_fraction(double fx, double fy, int a, double r, bool inverse) {
+  using namespace d2q9;
+  const double aa = ex[a] * ex[a] + ey[a] * ey[a];
+  const double bb = 2.0 * (ex[a] * fx + ey[a] * fy);
+  const double cc = fx * fx + fy * fy - r * r;
+  const double root = std::sqrt(std::max(0.0, bb * bb - 4.0 * aa * cc));
+  const double t = inverse ? (-bb + root) / (2.0 * aa) : (-bb - root) / (2.0 * aa);
+  return std::min(1.0, std::max(0.0, t));
+}
+
+} // namespace
+
+template <typename T> void Lattice<T>::build_links(int k) {
+  using namespace d2q9;
+  std::vector<Link>& links = links_[k];
+  links.clear();
+  const double r = pr_[k];
+  const bool inverse = pinverse_[k];
+  bx_[k] = px_[k];
+  by_[k] = py_[k];
+  // Away from the domain edges neighbours are plain index offsets; near them they wrap.
+  const double reach = r + 4.0;
+  const bool interior = !inverse && px_[k] - reach > 0 && px_[k] + reach < nx_ &&
+                        py_[k] - reach > 0 && py_[k] + reach < ny_;
+  std::ptrdiff_t offset[q];
+  for (int a = 0; a < q; ++a) offset[a] = ey[a] * static_cast<std::ptrdiff_t>(stride_) + ex[a];
+  for_band(k, r - 2.0, r + 2.0, [&](int i, int j, std::size_t node) {
+    if (kind_[node] != fluid) return;
+    const double fx = i + 0.5 - px_[k], fy = j + 0.5 - py_[k];
+    for (int a = 1; a < q; ++a) {
+      const std::size_t nb = interior ? node + offset[a] : wrapped(i + ex[a], j + ey[a]);
+      if (owner_[nb] != k) continue;
+      const double delta = wall_fraction(fx, fy, a, r, inverse);
+      const std::size_t far = interior ? node - offset[a] : wrapped(i - ex[a], j - ey[a]);
+      const bool yu = params_.interpolated_walls && kind_[far] == fluid;
+      Link link{};
+      link.node = static_cast<std::int32_t>(node);
+      link.target = static_cast<std::int32_t>(nb);
+      link.far = static_cast<std::int32_t>(yu ? far : node);
+      link.dir = static_cast<std::uint8_t>(a);
+      link.interpolated = yu ? 1 : 0;
+      set_link_weights(link, delta);
+      link.rx = T(fx + delta * ex[a]);
+      link.ry = T(fy + delta * ey[a]);
+      link.ox = fx;
+      link.oy = fy;
+      links.push_back(link);
+    }
+  });
+}
+
+template <typename T> void Lattice<T>::set_link_weights(Link& link, double delta) {
+  if (link.interpolated) {
+    // Yu et al. 2003 (the seed's Eq. 5): [(1 - d) f_a(x_f) + d f_a(x_b) + d f_abar(x_ff) - wall]
+    // / (1 + d).
+    const double inv = 1.0 / (1.0 + delta);
+    link.w_arrived = T((1.0 - delta) * inv);
+    link.w_in = T(delta * inv);
+    link.w_away = T(delta * inv);
+    link.w_wall = T(inv);
+  } else {
+    link.w_arrived = T(0);
+    link.w_in = T(1);
+    link.w_away = T(0);
+    link.w_wall = T(1);
+  }
+}
+
+template <typename T> void Lattice<T>::update_links(int k) {
+  using namespace d2q9;
+  // Same links, the disc has moved by less than a node: only the cut points move.
+  double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
+  if (periodic_x()) sx -= nx_ * std::round(sx / nx_);
+  if (periodic_y()) sy -= ny_ * std::round(sy / ny_);
+  const double r = pr_[k];
+  const bool inverse = pinverse_[k];
+  for (Link& link : links_[k]) {
+    const int a = link.dir;
+    const double fx = link.ox - sx, fy = link.oy - sy;
+    const double delta = wall_fraction(fx, fy, a, r, inverse);
+    set_link_weights(link, delta);
+    link.rx = T(fx + delta * ex[a]);
+    link.ry = T(fy + delta * ey[a]);
+  }
+}
+
+template <typename T> void Lattice<T>::build_mask_links() {
+  using namespace d2q9;
+  mask_links_.node.clear();
+  mask_links_.target.clear();
+  mask_links_.dir.clear();
+  // Every node that is or may become fluid, so a node a disc uncovers finds its mask links.
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const std::size_t node = index(i, j);
+      if (kind_[node] == wall) continue;
+      for (int a = 1; a < q; ++a) {
+        int ii = i + ex[a], jj = j + ey[a];
+        if (periodic_x()) ii = (ii + nx_) % nx_;
+        if (periodic_y()) jj = (jj + ny_) % ny_;
+        if (ii < 0 || ii >= nx_ || jj < 0 || jj >= ny_) continue; // a side boundary's link
+        const std::size_t nb = index(ii, jj);
+        if (kind_[nb] != wall) continue;
+        mask_links_.node.push_back(static_cast<std::int32_t>(node));
+        mask_links_.target.push_back(static_cast<std::int32_t>(nb));
+        mask_links_.dir.push_back(static_cast<std::uint8_t>(a));
+      }
+    }
+}
+
+template <typename T> void Lattice<T>::rebuild_runs(int j) {
+  std::vector<Run>& runs = runs_[static_cast<std::size_t>(j)];
+  runs.clear();
+  const std::size_t row = index(0, j);
+  int i = 0;
+  while (i < nx_) {
+    while (i < nx_ && kind_[row + i] != fluid) ++i;
+    const int begin = i;
+    while (i < nx_ && kind_[row + i] == fluid) ++i;
+    if (i > begin)
+      runs.push_back(
+          Run{static_cast<std::int32_t>(row + begin), static_cast<std::int32_t>(row + i)});
+  }
+}
+
+template <typename T> void Lattice<T>::refresh_geometry() {
+  if (mask_dirty_) {
+    build_mask_links();
+    mask_dirty_ = false;
+  }
+  const int nd = disc_count();
+  const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
+  for (int k = 0; k < nd; ++k) {
+    if (pdirty_[k])
+      build_links(k);
+    else if (pmoved_[k])
+      update_links(k);
+    pdirty_[k] = 0;
+    pmoved_[k] = 0;
+  }
+#pragma omp parallel for schedule(dynamic, 32) num_threads(threads()) if (lattice_parallel)
+  for (int j = 0; j < ny_; ++j)
+    if (row_dirty_[static_cast<std::size_t>(j)]) {
+      rebuild_runs(j);
+      row_dirty_[static_cast<std::size_t>(j)] = 0;
+    }
+}
+
+template void Lattice<float>::move_discs();
+template void Lattice<double>::move_discs();
+template void Lattice<float>::paint_disc(int, double, bool);
+template void Lattice<double>::paint_disc(int, double, bool);
+template void Lattice<float>::settle_released(bool);
+template void Lattice<double>::settle_released(bool);
+template void Lattice<float>::refresh_geometry();
+template void Lattice<double>::refresh_geometry();
+
+} // namespace hf::lbm

@@ -1,0 +1,93 @@
+// Injection by the source term of the seed's Eq. 7: at the region's fluid nodes
+// Delta f_a = beta f_a, so the region's pressure rises by Delta p = c_s^2 sum_a Delta f_a.
+#include "hf/lbm/lattice.hpp"
+
+#include "hf/errors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace hf::lbm {
+
+template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
+  if (inj.mode != InjectionMode::None) {
+    auto require = [](bool ok, const std::string& what) {
+      if (!ok) throw UsageError("lbm: injection " + what);
+    };
+    require(std::isfinite(inj.x) && std::isfinite(inj.y) && inj.x >= 0.0 && inj.x <= nx_ &&
+                inj.y >= 0.0 && inj.y <= ny_,
+            "centre outside the domain");
+    require(std::isfinite(inj.radius) && inj.radius > 0.0, "radius must be positive");
+    require(std::isfinite(inj.rate) && inj.rate >= 0.0, "rate must be non-negative");
+    require(inj.mode != InjectionMode::PressureRamp || std::isfinite(inj.ceiling),
+            "ceiling must be finite");
+  }
+  injection_ = inj;
+  region_.clear();
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const double dx = i + 0.5 - inj.x, dy = j + 0.5 - inj.y;
+      if (dx * dx + dy * dy <= inj.radius * inj.radius)
+        region_.push_back(static_cast<std::int32_t>(index(i, j)));
+    }
+  if (inj.mode != InjectionMode::None && region_.empty())
+    throw UsageError("lbm: injection radius " + std::to_string(inj.radius) +
+                     " contains no lattice node");
+  ramp_start_ = region_pressure();
+  ramp_step0_ = step_;
+}
+
+template <typename T> double Lattice<T>::region_pressure() const {
+  double sum = 0.0;
+  std::int64_t count = 0;
+  for (const std::int32_t node : region_) {
+    if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
+      continue;
+    double rho, ux, uy;
+    node_moments(static_cast<std::size_t>(node), rho, ux, uy);
+    sum += rho;
+    ++count;
+  }
+  return count > 0 ? d2q9::cs2 * sum / double(count) : d2q9::cs2 * params_.rho0;
+}
+
+template <typename T> void Lattice<T>::inject() {
+  using namespace d2q9;
+  if (injection_.mode == InjectionMode::None) return;
+  double mass = 0.0;
+  std::int64_t count = 0;
+  for (const std::int32_t node : region_) {
+    if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
+      continue;
+    for (int a = 0; a < q; ++a) mass += f(a)[static_cast<std::size_t>(node)];
+    ++count;
+  }
+  if (count == 0 || mass <= 0.0) return;
+  // beta = Delta p / (c_s^2 rho), one value for the whole region.
+  double added;
+  if (injection_.mode == InjectionMode::PressureRamp) {
+    const double elapsed = double(step_ + 1 - ramp_step0_);
+    const double target = std::min(injection_.ceiling, ramp_start_ + injection_.rate * elapsed);
+    added = std::max(0.0, target / cs2 * double(count) - mass);
+  } else {
+    added = injection_.rate;
+  }
+  const T scale = T(1.0 + added / mass);
+  for (const std::int32_t node : region_) {
+    if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
+      continue;
+    for (int a = 0; a < q; ++a) f(a)[static_cast<std::size_t>(node)] *= scale;
+    density_[static_cast<std::size_t>(node)] *= scale;
+  }
+  injected_mass_ += added;
+}
+
+template void Lattice<float>::set_injection(const Injection&);
+template void Lattice<double>::set_injection(const Injection&);
+template double Lattice<float>::region_pressure() const;
+template double Lattice<double>::region_pressure() const;
+template void Lattice<float>::inject();
+template void Lattice<double>::inject();
+
+} // namespace hf::lbm

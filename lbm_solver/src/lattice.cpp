@@ -1,0 +1,320 @@
+// Lattice construction, configuration, the step sequence and field access.
+#include "hf/lbm/lattice.hpp"
+
+#include "hf/errors.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace hf::lbm {
+
+namespace {
+
+const char* side_name(Side s) {
+  switch (s) {
+  case Side::Left:
+    return "left";
+  case Side::Right:
+    return "right";
+  case Side::Bottom:
+    return "bottom";
+  case Side::Top:
+    return "top";
+  }
+  return "?";
+}
+
+Side opposite_side(Side s) {
+  switch (s) {
+  case Side::Left:
+    return Side::Right;
+  case Side::Right:
+    return Side::Left;
+  case Side::Bottom:
+    return Side::Top;
+  case Side::Top:
+    return Side::Bottom;
+  }
+  return s;
+}
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw UsageError("lbm: " + what);
+}
+
+void validate(const LatticeParams& p) {
+  require(p.nx >= 2 && p.ny >= 2, "nx and ny must be at least 2 (got " + std::to_string(p.nx) +
+                                      " x " + std::to_string(p.ny) + ")");
+  require(std::isfinite(p.tau) && p.tau > 0.5,
+          "tau must be greater than 1/2 (got " + std::to_string(p.tau) + ")");
+  require(p.collision != Collision::Trt || (std::isfinite(p.magic) && p.magic > 0.0),
+          "TRT magic parameter must be positive (got " + std::to_string(p.magic) + ")");
+  require(std::isfinite(p.rho0) && p.rho0 > 0.0, "rho0 must be positive");
+  require(std::isfinite(p.body_force[0]) && std::isfinite(p.body_force[1]),
+          "body_force must be finite");
+  require(std::isfinite(p.max_mach) && p.max_mach > 0.0, "max_mach must be positive");
+  require(p.threads >= 0, "threads must be 0 (default) or positive");
+}
+
+} // namespace
+
+template <typename T>
+Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.nx), ny_(params.ny) {
+  validate(params);
+  stride_ = static_cast<std::size_t>(nx_) + 2;
+  // Round each direction's array up to a cache line so every one starts aligned.
+  const std::size_t per_line = AlignedBuffer<T>::alignment / sizeof(T);
+  n_ = (stride_ * static_cast<std::size_t>(ny_ + 2) + per_line - 1) / per_line * per_line;
+  pop_[0] = AlignedBuffer<T>(d2q9::q * n_);
+  pop_[1] = AlignedBuffer<T>(d2q9::q * n_);
+  density_ = AlignedBuffer<T>(n_);
+  kind_.assign(n_, static_cast<std::uint8_t>(NodeKind::Wall));
+  owner_.assign(n_, -1);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) kind_[index(i, j)] = static_cast<std::uint8_t>(NodeKind::Fluid);
+  runs_.resize(static_cast<std::size_t>(ny_));
+  row_dirty_.assign(static_cast<std::size_t>(ny_), 1);
+  set_equilibrium(params_.rho0, 0.0, 0.0);
+}
+
+template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundary& b) {
+  const std::string name = std::string("boundary ") + side_name(side);
+  require(std::isfinite(b.velocity[0]) && std::isfinite(b.velocity[1]),
+          name + ": velocity must be finite");
+  const double speed = std::hypot(b.velocity[0], b.velocity[1]);
+  require(speed * std::sqrt(3.0) < params_.max_mach, name + ": velocity " + std::to_string(speed) +
+                                                         " exceeds the Mach limit " +
+                                                         std::to_string(params_.max_mach));
+  require(b.kind != BoundaryKind::Pressure || (std::isfinite(b.rho) && b.rho > 0.0),
+          name + ": pressure density rho must be positive");
+  sides_[static_cast<int>(side)] = b;
+  const Side other = opposite_side(side);
+  const bool periodic = b.kind == BoundaryKind::Periodic;
+  if (periodic != (sides_[static_cast<int>(other)].kind == BoundaryKind::Periodic)) {
+    // Keep the pair consistent: periodic both or neither.
+    sides_[static_cast<int>(other)] = periodic ? b : SideBoundary{BoundaryKind::Wall};
+  }
+  mask_dirty_ = true;
+  std::fill(pdirty_.begin(), pdirty_.end(), 1);
+}
+
+template <typename T> void Lattice<T>::set_solid(int i, int j, bool solid) {
+  require(i >= 0 && i < nx_ && j >= 0 && j < ny_,
+          "solid node (" + std::to_string(i) + ", " + std::to_string(j) + ") outside the lattice");
+  const std::size_t node = index(i, j);
+  if (owner_[node] >= 0) return; // a disc covers it; the disc's shape wins
+  kind_[node] = static_cast<std::uint8_t>(solid ? NodeKind::Wall : NodeKind::Fluid);
+  if (!solid) set_node_equilibrium(i, j, params_.rho0, 0.0, 0.0);
+  row_dirty_[static_cast<std::size_t>(j)] = 1;
+  mask_dirty_ = true;
+  std::fill(pdirty_.begin(), pdirty_.end(), 1);
+}
+
+template <typename T> int Lattice<T>::add_disc(const Disc& d) {
+  const int k = disc_count();
+  const std::string name = "disc " + std::to_string(k);
+  require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
+  require(std::isfinite(d.x) && std::isfinite(d.y) && d.x >= 0.0 && d.x <= nx_ && d.y >= 0.0 &&
+              d.y <= ny_,
+          name + ": centre (" + std::to_string(d.x) + ", " + std::to_string(d.y) +
+              ") outside the domain [0, " + std::to_string(nx_) + "] x [0, " + std::to_string(ny_) +
+              "]");
+  require(std::isfinite(d.vx) && std::isfinite(d.vy) && std::isfinite(d.omega),
+          name + ": velocity and angular velocity must be finite");
+  px_.push_back(d.x);
+  py_.push_back(d.y);
+  pvx_.push_back(d.vx);
+  pvy_.push_back(d.vy);
+  pomega_.push_back(d.omega);
+  pr_.push_back(d.radius);
+  pinverse_.push_back(d.inverse ? 1 : 0);
+  pmoving_.push_back(d.motion == Motion::Moving ? 1 : 0);
+  pdirty_.push_back(1);
+  pmoved_.push_back(0);
+  pslack_.push_back(0.0);
+  ptravel_.push_back(0.0);
+  bx_.push_back(d.x);
+  by_.push_back(d.y);
+  fx_sum_.push_back(0.0);
+  fy_sum_.push_back(0.0);
+  t_sum_.push_back(0.0);
+  links_.emplace_back();
+  // A new disc paints its whole interior, an inverse disc the whole lattice outside its circle;
+  // later moves touch only a band around the surface.
+  const double margin = d.inverse ? double(nx_ + ny_) : d.radius + 2.0;
+  paint_disc(k, margin, false);
+  changed_.clear(); // a new disc only covers nodes; every disc's links are rebuilt anyway
+  std::fill(pdirty_.begin(), pdirty_.end(), 1);
+  return k;
+}
+
+template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
+  require(k >= 0 && k < disc_count(), "update_disc: no disc " + std::to_string(k));
+  const std::string name = "disc " + std::to_string(k);
+  require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
+  require(std::isfinite(d.x) && std::isfinite(d.y) && d.x >= 0.0 && d.x <= nx_ && d.y >= 0.0 &&
+              d.y <= ny_,
+          name + ": centre outside the domain");
+  require(bool(pinverse_[k]) == d.inverse, name + ": cannot change between disc and inverse disc");
+  const double jump = std::hypot(d.x - px_[k], d.y - py_[k]) + std::abs(d.radius - pr_[k]);
+  pvx_[k] = d.vx;
+  pvy_[k] = d.vy;
+  pomega_[k] = d.omega;
+  pmoving_[k] = d.motion == Motion::Moving ? 1 : 0;
+  if (jump > 0.0) {
+    px_[k] = d.x;
+    py_[k] = d.y;
+    pr_[k] = d.radius;
+    paint_disc(k, jump + 2.0, true); // released nodes settle at the next step, all at once
+    pdirty_[k] = 1;
+  }
+}
+
+template <typename T> Disc Lattice<T>::disc(int k) const {
+  return Disc{px_[k],
+              py_[k],
+              pvx_[k],
+              pvy_[k],
+              pomega_[k],
+              pr_[k],
+              bool(pinverse_[k]),
+              pmoving_[k] ? Motion::Moving : Motion::Fixed};
+}
+
+template <typename T> void Lattice<T>::set_equilibrium(double rho, double ux, double uy) {
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) set_node_equilibrium(i, j, rho, ux, uy);
+}
+
+template <typename T>
+void Lattice<T>::set_node_equilibrium(int i, int j, double rho, double ux, double uy) {
+  const std::size_t node = index(i, j);
+  for (int a = 0; a < d2q9::q; ++a) f(a)[node] = d2q9::equilibrium<T>(a, T(rho), T(ux), T(uy));
+  density_[node] = T(rho);
+}
+
+template <typename T> void Lattice<T>::step(int n) {
+  for (int s = 0; s < n; ++s) {
+    move_discs();
+    refresh_geometry();
+    apply_disc_links();
+    apply_mask_links();
+    apply_periodic();
+    for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+      if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
+    stream_collide();
+    cur_ = 1 - cur_;
+    inject();
+    ++step_;
+    ++force_steps_;
+    check_health();
+  }
+}
+
+template <typename T> std::array<double, 2> Lattice<T>::force(int k) const {
+  const double steps = force_steps_ > 0 ? double(force_steps_) : 1.0;
+  return {fx_sum_[k] / steps, fy_sum_[k] / steps};
+}
+
+template <typename T> double Lattice<T>::torque(int k) const {
+  return t_sum_[k] / (force_steps_ > 0 ? double(force_steps_) : 1.0);
+}
+
+template <typename T> void Lattice<T>::reset_forces() {
+  std::fill(fx_sum_.begin(), fx_sum_.end(), 0.0);
+  std::fill(fy_sum_.begin(), fy_sum_.end(), 0.0);
+  std::fill(t_sum_.begin(), t_sum_.end(), 0.0);
+  force_steps_ = 0;
+}
+
+template <typename T>
+void Lattice<T>::node_moments(std::size_t node, double& rho, double& ux, double& uy) const {
+  using namespace d2q9;
+  double r = 0.0, jx = 0.0, jy = 0.0;
+  for (int a = 0; a < q; ++a) {
+    const double fa = f(a)[node];
+    r += fa;
+    jx += ex[a] * fa;
+    jy += ey[a] * fa;
+  }
+  // Post-collision momentum carries the whole force; the fluid velocity carries half of it.
+  rho = r;
+  ux = (jx - 0.5 * params_.body_force[0]) / r;
+  uy = (jy - 0.5 * params_.body_force[1]) / r;
+}
+
+template <typename T> double Lattice<T>::density(int i, int j) const {
+  const std::size_t node = index(i, j);
+  if (kind_[node] != static_cast<std::uint8_t>(NodeKind::Fluid)) return params_.rho0;
+  double rho, ux, uy;
+  node_moments(node, rho, ux, uy);
+  return rho;
+}
+
+template <typename T> std::array<double, 2> Lattice<T>::velocity(int i, int j) const {
+  const std::size_t node = index(i, j);
+  if (kind_[node] != static_cast<std::uint8_t>(NodeKind::Fluid)) return {0.0, 0.0};
+  double rho, ux, uy;
+  node_moments(node, rho, ux, uy);
+  return {ux, uy};
+}
+
+template <typename T> void Lattice<T>::density_field(std::vector<double>& rho) const {
+  rho.resize(static_cast<std::size_t>(nx_) * ny_);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) rho[static_cast<std::size_t>(j) * nx_ + i] = density(i, j);
+}
+
+template <typename T>
+void Lattice<T>::velocity_field(std::vector<double>& ux, std::vector<double>& uy) const {
+  ux.resize(static_cast<std::size_t>(nx_) * ny_);
+  uy.resize(ux.size());
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const auto u = velocity(i, j);
+      ux[static_cast<std::size_t>(j) * nx_ + i] = u[0];
+      uy[static_cast<std::size_t>(j) * nx_ + i] = u[1];
+    }
+}
+
+template <typename T> void Lattice<T>::kind_field(std::vector<std::uint8_t>& kind) const {
+  kind.resize(static_cast<std::size_t>(nx_) * ny_);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) kind[static_cast<std::size_t>(j) * nx_ + i] = kind_[index(i, j)];
+}
+
+template <typename T> double Lattice<T>::total_mass() const {
+  double mass = 0.0;
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i)
+      if (kind_[index(i, j)] == static_cast<std::uint8_t>(NodeKind::Fluid)) mass += density(i, j);
+  return mass;
+}
+
+template <typename T> std::int64_t Lattice<T>::fluid_nodes() const {
+  std::int64_t count = 0;
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i)
+      count += kind_[index(i, j)] == static_cast<std::uint8_t>(NodeKind::Fluid);
+  return count;
+}
+
+template <typename T> std::size_t Lattice<T>::wrapped(int i, int j) const {
+  if (periodic_x()) i = (i % nx_ + nx_) % nx_;
+  if (periodic_y()) j = (j % ny_ + ny_) % ny_;
+  i = std::min(std::max(i, -1), nx_);
+  j = std::min(std::max(j, -1), ny_);
+  return index(i, j);
+}
+
+template <typename T> int Lattice<T>::threads() const {
+  return params_.threads > 0 ? params_.threads : omp_get_max_threads();
+}
+
+template class Lattice<float>;
+template class Lattice<double>;
+
+} // namespace hf::lbm

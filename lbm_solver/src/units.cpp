@@ -1,0 +1,66 @@
+// Unit conversion: nu = c_s^2 (tau - 1/2) dt with c_s^2 = dx^2 / (3 dt^2).
+#include "hf/lbm/units.hpp"
+
+#include "hf/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace hf::lbm {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw UsageError("lbm units: " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+} // namespace
+
+UnitConverter::UnitConverter(const ModelUnits& u) : u_(u) {
+  require(std::isfinite(u.dx) && u.dx > 0.0, "dx must be positive (got " + num(u.dx) + ")");
+  require(std::isfinite(u.nu) && u.nu > 0.0, "nu must be positive (got " + num(u.nu) + ")");
+  require(std::isfinite(u.rho) && u.rho > 0.0, "rho must be positive (got " + num(u.rho) + ")");
+  require((u.dt > 0.0) != (u.tau > 0.0), "give exactly one of dt and tau");
+  require(std::isfinite(u.velocity) && u.velocity >= 0.0, "velocity must be non-negative");
+  require(std::isfinite(u.length) && u.length >= 0.0, "length must be non-negative");
+  dx_ = u.dx;
+  if (u.dt > 0.0) {
+    require(std::isfinite(u.dt), "dt must be finite");
+    dt_ = u.dt;
+    tau_ = 0.5 + 3.0 * u.nu * u.dt / (u.dx * u.dx);
+  } else {
+    require(std::isfinite(u.tau), "tau must be finite");
+    tau_ = u.tau;
+    require(tau_ > 0.5, "tau must be greater than 1/2 (got " + num(tau_) + ")");
+    dt_ = (tau_ - 0.5) * u.dx * u.dx / (3.0 * u.nu);
+  }
+  require(tau_ >= u.tau_min, "tau = " + num(tau_) + " is below the limit " + num(u.tau_min) +
+                                 " (too close to 1/2): raise dt or the viscosity, or refine less");
+  require(mach() <= u.mach_max, "lattice Mach number " + num(mach()) + " exceeds the limit " +
+                                    num(u.mach_max) + ": reduce dt or refine dx");
+}
+
+double UnitConverter::mach() const {
+  return velocity_lattice() * std::sqrt(3.0);
+}
+
+std::string UnitConverter::summary() const {
+  std::ostringstream s;
+  s << "dx = " << dx_ << "\n"
+    << "dt = " << dt_ << "\n"
+    << "tau = " << tau_ << "\n"
+    << "nu (lattice) = " << nu_lattice() << "\n"
+    << "u (lattice) = " << velocity_lattice() << "\n"
+    << "Mach = " << mach() << " (limit " << u_.mach_max << ")\n"
+    << "Reynolds = " << reynolds() << "\n"
+    << "sound speed (model) = " << dx_ / (dt_ * std::sqrt(3.0)) << "\n";
+  return s.str();
+}
+
+} // namespace hf::lbm

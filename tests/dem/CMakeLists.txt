@@ -1,0 +1,12 @@
+# DEM verification: each physics test states its reference (REFERENCES.md) and tolerance.
+hf_add_gtest(dem_contact_test contact_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_lattice_test lattice_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_bonds_test bonds_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_energy_test energy_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_critical_step_test critical_step_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_walls_test walls_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_neighbor_grid_test neighbor_grid_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_packing_test packing_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_borehole_test borehole_test.cpp LIBS hf_dem LABELS slow)
+hf_add_gtest(dem_checkpoint_test checkpoint_test.cpp LIBS hf_dem)
+hf_add_gtest(dem_params_test params_test.cpp LIBS hf_dem)

@@ -1,0 +1,147 @@
+// One bond loaded to failure: breaking force against the Potyondy & Cundall (2004) criteria of
+// REFERENCES.md (tension -F_n / A + |M| R / I > sigma_t, shear |F_s| / A > tau_s), the mode label,
+// and the released energy against the stored energy. Tolerance: 0.5 % on the force (issue 4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hf/dem/simulation.hpp"
+
+namespace hf::dem {
+namespace {
+
+constexpr double kModulus = 1.0e4, kLambda = 0.8;
+
+struct Pull {
+  double max_force = 0.0;     // largest reaction on the held disc before the break
+  double max_moment = 0.0;    // largest reaction torque
+  double energy_before = 0.0; // bond energy at the last step before the break
+  std::vector<FractureEvent> events;
+  EnergyBudget energy;
+  Bond bond{};
+};
+
+// Disc 0 held, disc 1 driven at (vx, vy, omega); both rotations prescribed.
+Pull load(double vx, double vy, double omega, double sigma_t, double tau_s) {
+  Particles p;
+  p.add(0.0, 0.0, 1.0, 1.0);
+  p.add(1.7, 0.0, 0.7, 1.0);
+  p.fixed[0] = p.fixed[1] = kFixAll;
+  p.vx[1] = vx;
+  p.vy[1] = vy;
+  p.omega[1] = omega;
+  ContactLaw law;
+  law.kn = 1.0e4;
+  BondParams bp;
+  bp.modulus = kModulus;
+  bp.lambda = kLambda;
+  bp.ks_over_kn = 0.4;
+  bp.tensile_strength = sigma_t;
+  bp.shear_strength = tau_s;
+  SimulationParams prm;
+  prm.time_step = 1e-3;
+  System sys(std::move(p), law, prm);
+  EXPECT_EQ(sys.bond_close_pairs(bp, 1e-6), 1u);
+  Pull out;
+  out.bond = sys.bonds()[0];
+  for (int s = 0; s < 200000 && sys.bonds().size() == 1; ++s) {
+    out.energy_before = sys.energy().bond;
+    sys.step();
+    if (sys.bonds().empty()) break;
+    const Particles& q = sys.particles();
+    out.max_force = std::max(out.max_force, std::hypot(q.fx[0], q.fy[0]));
+    out.max_moment = std::max(out.max_moment, std::abs(q.tq[0]));
+  }
+  out.events = sys.fracture_events();
+  out.energy = sys.energy();
+  return out;
+}
+
+double stored_energy(const Bond& b, const FractureEvent& e) {
+  return 0.5 * (e.normal_force * e.normal_force / b.kn + e.shear_force * e.shear_force / b.ks +
+                e.moment * e.moment / b.kb);
+}
+
+TEST(BondBreakage, TensionBreaksAtTensileStrength) {
+  const double sigma_t = 5.0;
+  const Pull pull = load(1e-4, 0.0, 0.0, sigma_t, 1e3);
+  ASSERT_EQ(pull.events.size(), 1u);
+  const double area = 2.0 * kLambda * 0.7;
+  const double f_ref = sigma_t * area; // M = 0: -F_n / A = sigma_t
+  std::printf("tension: breaks at %.6f (ref %.6f, rel err %.2e), mode %s\n", pull.max_force, f_ref,
+              std::abs(pull.max_force / f_ref - 1.0), to_string(pull.events[0].mode));
+  EXPECT_NEAR(pull.max_force / f_ref, 1.0, 0.005);
+  EXPECT_EQ(pull.events[0].mode, FractureMode::Tensile);
+  EXPECT_EQ(pull.events[0].id_i, 0);
+  EXPECT_EQ(pull.events[0].id_j, 1);
+  // Released = stored: kn = E A / L, U = F^2 / (2 kn), and the bond energy a step before.
+  const double length = 1.7;
+  const double u_ref = f_ref * f_ref / (2.0 * kModulus * area / length);
+  std::printf("tension: released %.6e, stored a step before %.6e, F^2/2kn %.6e\n",
+              pull.events[0].energy, pull.energy_before, u_ref);
+  EXPECT_NEAR(pull.events[0].energy / u_ref, 1.0, 0.005);
+  EXPECT_NEAR(pull.events[0].energy / pull.energy_before, 1.0, 0.005);
+  EXPECT_NEAR(pull.events[0].energy, stored_energy(pull.bond, pull.events[0]), 1e-15);
+  EXPECT_DOUBLE_EQ(pull.energy.released, pull.events[0].energy);
+  EXPECT_EQ(pull.energy.bond, 0.0);
+  // The event sits in the gap between the discs, on the line of centres.
+  EXPECT_NEAR(pull.events[0].x, 1.0, 1e-2);
+  EXPECT_NEAR(pull.events[0].y, 0.0, 1e-12);
+}
+
+TEST(BondBreakage, ShearBreaksAtShearStrength) {
+  const double tau_s = 5.0;
+  const Pull pull = load(0.0, 1e-4, 0.0, 1e3, tau_s);
+  ASSERT_EQ(pull.events.size(), 1u);
+  const double area = 2.0 * kLambda * 0.7;
+  const double f_ref = tau_s * area;
+  std::printf("shear: breaks at %.6f (ref %.6f, rel err %.2e), mode %s\n", pull.max_force, f_ref,
+              std::abs(pull.max_force / f_ref - 1.0), to_string(pull.events[0].mode));
+  EXPECT_NEAR(pull.max_force / f_ref, 1.0, 0.005);
+  EXPECT_EQ(pull.events[0].mode, FractureMode::Shear);
+  EXPECT_NEAR(pull.events[0].energy / pull.energy_before, 1.0, 0.005);
+  EXPECT_NEAR(pull.events[0].energy, stored_energy(pull.bond, pull.events[0]), 1e-15);
+}
+
+TEST(BondBreakage, BendingBreaksInTension) {
+  const double sigma_t = 5.0;
+  const Pull pull = load(0.0, 0.0, 1e-4, sigma_t, 1e3);
+  ASSERT_EQ(pull.events.size(), 1u);
+  const double radius = kLambda * 0.7;
+  const double second_moment = std::pow(2.0 * radius, 3) / 12.0;
+  const double m_ref = sigma_t * second_moment / radius; // |M| R / I = sigma_t
+  // The held disc takes the bending moment and the lever arm of the shear force.
+  const FractureEvent& e = pull.events[0];
+  std::printf("bending: breaks at M = %.6f (ref %.6f, rel err %.2e), mode %s\n", std::abs(e.moment),
+              m_ref, std::abs(std::abs(e.moment) / m_ref - 1.0), to_string(e.mode));
+  EXPECT_EQ(e.mode, FractureMode::Tensile);
+  EXPECT_NEAR(std::abs(e.moment) / m_ref, 1.0, 0.005);
+  EXPECT_NEAR(e.energy, stored_energy(pull.bond, e), 1e-15);
+}
+
+// Once broken, a pair pressed together interacts by ordinary contact.
+TEST(BondBreakage, BrokenPairTurnsIntoContact) {
+  Particles p;
+  p.add(0.0, 0.0, 1.0, 1.0);
+  p.add(2.0, 0.0, 1.0, 1.0);
+  p.fixed[0] = p.fixed[1] = kFixAll;
+  p.vx[1] = -0.2; // presses the pair
+  p.vy[1] = 0.5;  // and shears the bond
+  ContactLaw law;
+  law.kn = 1.0e4;
+  BondParams bp;
+  bp.modulus = 1.0e4;
+  bp.tensile_strength = 1e3;
+  bp.shear_strength = 1.0;
+  System sys(std::move(p), law);
+  sys.bond_close_pairs(bp, 1e-6);
+  while (sys.bonds().size() == 1 && sys.step_count() < 100000) sys.step();
+  ASSERT_TRUE(sys.bonds().empty());
+  EXPECT_EQ(sys.fracture_events()[0].mode, FractureMode::Shear);
+  sys.step(50);
+  EXPECT_EQ(sys.touching_pairs(), 1u);
+  EXPECT_GT(sys.particles().fx[1], 0.0); // pushed away from disc 0
+}
+
+} // namespace
+} // namespace hf::dem

@@ -1,0 +1,195 @@
+"""The executables as a user meets them: bad cases refused with exit code 2 and a message naming
+the key and line, standalone runs writing HDF5 and XDMF that open, and a coupled run surviving a
+dead or stopped real solver with the other solver's output intact.
+
+    test_executables.py BIN_DIR REPO_ROOT
+"""
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+import xml.etree.ElementTree as ET
+
+import h5py
+
+BIN = ROOT = None
+
+
+def exe(name):
+    return os.path.join(BIN, name)
+
+
+def case(*parts):
+    return os.path.join(ROOT, "cases", *parts)
+
+
+def run(cmd, timeout=120):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+
+
+def read(path):
+    with open(path) as f:
+        return f.read()
+
+
+def write(folder, name, text):
+    path = os.path.join(folder, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+class LbmSolver(unittest.TestCase):
+    def test_tau_at_one_half_is_refused_naming_the_key(self):
+        p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--set", "lbm.tau=0.5"])
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--set lbm.tau=0.5: [lbm] tau", p.stderr)
+
+    def test_unknown_key_is_refused_with_file_and_line(self):
+        with tempfile.TemporaryDirectory() as d:
+            text = read(case("poiseuille", "case.toml")).replace("nu = 0.1", "nu = 0.1\nviscosity = 2")
+            p = run([exe("lbm_solver"), write(d, "bad.toml", text)])
+            self.assertEqual(p.returncode, 2)
+            self.assertRegex(p.stderr, r"bad\.toml:\d+: \[lbm\] viscosity unknown key")
+
+    def test_disc_outside_the_domain_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            text = read(case("schaefer_turek_2d1", "case.toml")).replace("x = [0.2, 0.2]", "x = [2.19, 0.2]")
+            p = run([exe("lbm_solver"), write(d, "bad.toml", text), "--check"])
+            self.assertEqual(p.returncode, 2)
+            self.assertRegex(p.stderr, r"bad\.toml:\d+: \[lbm\.disc\] x puts the disc .* outside the domain")
+
+    def test_check_prints_the_derived_quantities_and_runs_nothing(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--check", "--set", "output.folder=" + d])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            for word in ("tau = 0.8", "Mach", "Reynolds", "dt = "):
+                self.assertIn(word, p.stdout)
+            self.assertFalse(os.path.exists(os.path.join(d, "lbm.h5")))
+
+    def test_standalone_run_writes_fields_that_open(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = run([exe("lbm_solver"), case("couette", "case.toml"), "--set", "output.folder=" + d,
+                     "--set", "lbm.end_time=4.0", "--set", "output.interval=1.0"])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with h5py.File(os.path.join(d, "lbm.h5"), "r") as f:
+                groups = sorted(f["fields"])
+                self.assertEqual(len(groups), 5)
+                u = f["fields"][groups[-1]]["u"]
+                self.assertEqual(u.shape, (32, 4, 3))
+                self.assertGreater(u[-1, 0, 0], u[0, 0, 0])  # the top wall drags the fluid
+            root = ET.parse(os.path.join(d, "lbm.xmf")).getroot()
+            self.assertEqual(len(root.findall(".//Grid[@GridType='Uniform']")), 5)
+
+
+class DemSolver(unittest.TestCase):
+    def test_step_above_the_critical_one_is_refused_with_both_numbers(self):
+        p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--set", "dem.time_step=0.1"])
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--set dem.time_step=0.1: [dem] time_step", p.stderr)
+        self.assertIn("critical step", p.stderr)
+
+    def test_bad_key_names_file_and_line(self):
+        with tempfile.TemporaryDirectory() as d:
+            text = read(case("two_discs", "case.toml")).replace("damping_ratio = 0.1", "damping = 0.1")
+            p = run([exe("dem_solver"), write(d, "bad.toml", text)])
+            self.assertEqual(p.returncode, 2)
+            self.assertRegex(p.stderr, r"bad\.toml:\d+: \[dem\.contact\] damping unknown key")
+
+    def test_pack_writes_a_packing_that_a_case_reads(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "rock.h5")
+            p = run([exe("dem_solver"), "pack", "--width", "10", "--height", "10", "--r-min", "0.2",
+                     "--r-max", "1", "--seed", "4", "--out", out])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with h5py.File(out, "r") as f:
+                n = f["x"].shape[0]
+            self.assertGreater(n, 20)
+            text = ("[dem]\ndensity = 1.0\nend_time = 1.0\nparticles_file = \"rock.h5\"\n"
+                    "[dem.contact]\nkn = 100.0\n[output]\nfolder = \"%s\"\n" % os.path.join(d, "run"))
+            p = run([exe("dem_solver"), write(d, "case.toml", text)])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertIn("dem: %d particles" % n, p.stdout)
+
+    def test_standalone_run_writes_particles_bonds_and_events(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = run([exe("dem_solver"), case("triangular_tension", "case.toml"), "--set", "output.folder=" + d])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with h5py.File(os.path.join(d, "dem.h5"), "r") as f:
+                first = f["particles"][sorted(f["particles"])[0]]
+                last = f["particles"][sorted(f["particles"])[-1]]
+                self.assertGreater(first["bonds"].shape[0], last["bonds"].shape[0])
+                events = f["events"]
+                broken = first["bonds"].shape[0] - last["bonds"].shape[0]
+                self.assertEqual(events["time"].shape[0], broken)
+                self.assertTrue(set(events["mode"][...]) <= {0, 1})
+            root = ET.parse(os.path.join(d, "dem.xmf")).getroot()
+            self.assertTrue(root.findall(".//Topology[@TopologyType='Polyvertex']"))
+            self.assertTrue(root.findall(".//Topology[@TopologyType='Polyline']"))
+
+
+class CoupledFaults(unittest.TestCase):
+    """A real solver dies or hangs mid-run; the survivor's files stay valid."""
+
+    def start(self, d, *extra):
+        cmd = [exe("orchestrator"), case("settling_disc", "case.toml"), "--set", "output.folder=" + d,
+               "--set", "coupling.end_time=400.0", "--set", "output.interval=0.2"] + list(extra)
+        return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def pid_of(self, name, d):
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            out = subprocess.run(["pgrep", "-f", "^%s --connect" % exe(name)], capture_output=True, text=True).stdout.split()
+            for pid in out:
+                if os.path.exists(os.path.join(d, "lbm.h5")):
+                    return int(pid)
+            time.sleep(0.1)
+        self.fail("%s did not start" % name)
+
+    def test_killed_dem_ends_the_run_within_2_s_and_lbm_output_stays_valid(self):
+        with tempfile.TemporaryDirectory() as d:
+            proc = self.start(d)
+            pid = self.pid_of("dem_solver", d)
+            time.sleep(1.5)
+            os.kill(pid, signal.SIGKILL)
+            t0 = time.monotonic()
+            out, err = proc.communicate(timeout=30)
+            self.assertLess(time.monotonic() - t0, 2.0)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("solver 'dem'", err)
+            self.assertIn("killed by signal 9", err)
+            with h5py.File(os.path.join(d, "lbm.h5"), "r") as f:
+                groups = sorted(f["fields"])
+                self.assertGreater(len(groups), 1)
+                for g in groups:
+                    self.assertEqual(f["fields"][g]["p"].shape, (200, 50))
+            root = ET.parse(os.path.join(d, "run.xmf")).getroot()
+            self.assertEqual(len(root.findall("./Domain/Grid/Grid")), len(groups))
+
+    def test_stopped_lbm_is_caught_by_the_step_deadline(self):
+        with tempfile.TemporaryDirectory() as d:
+            proc = self.start(d, "--set", "coupling.step_deadline=1.0")
+            pid = self.pid_of("lbm_solver", d)
+            time.sleep(1.0)
+            os.kill(pid, signal.SIGSTOP)
+            out, err = proc.communicate(timeout=30)
+            self.assertEqual(proc.returncode, 1)
+            self.assertIn("solver 'lbm' sent nothing within 1000 ms", err)
+            with h5py.File(os.path.join(d, "dem.h5"), "r") as f:
+                self.assertGreater(len(f["particles"]), 1)
+
+    def test_solver_error_reaches_the_user(self):
+        with tempfile.TemporaryDirectory() as d:
+            # A Mach limit the settling disc's wake must exceed: the LBM stops and says where.
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--set", "output.folder=" + d,
+                     "--set", "lbm.max_mach=0.02"])
+            self.assertEqual(p.returncode, 1)
+            self.assertRegex(p.stderr, r"solver 'lbm' reported an error in window \d+: .*Mach")
+
+
+if __name__ == "__main__":
+    BIN, ROOT = sys.argv.pop(1), sys.argv.pop(1)
+    unittest.main()

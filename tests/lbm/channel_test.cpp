@@ -1,0 +1,114 @@
+// Plane Poiseuille and Couette flow between halfway bounce-back walls (REFERENCES.md, LBM part).
+#include "hf/lbm/lattice.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace {
+
+using hf::lbm::BoundaryKind;
+using hf::lbm::Collision;
+using hf::lbm::Lattice;
+using hf::lbm::LatticeParams;
+using hf::lbm::Side;
+using hf::lbm::SideBoundary;
+
+// Run until the largest change of u_x over 100 steps falls below tol, then return the relative L2
+// error of u_x(y) against the exact profile.
+template <typename Profile>
+double steady_error(Lattice<double>& lat, Profile exact, double tol = 1e-14) {
+  std::vector<double> prev(lat.ny(), 0.0);
+  for (int block = 0; block < 2000; ++block) {
+    lat.step(100);
+    double change = 0.0;
+    for (int j = 0; j < lat.ny(); ++j) {
+      const double u = lat.velocity(0, j)[0];
+      change = std::max(change, std::abs(u - prev[j]));
+      prev[j] = u;
+    }
+    if (change < tol) break;
+  }
+  double num = 0.0, den = 0.0;
+  for (int j = 0; j < lat.ny(); ++j) {
+    const double ue = exact(j + 0.5);
+    num += (prev[j] - ue) * (prev[j] - ue);
+    den += ue * ue;
+  }
+  return std::sqrt(num / den);
+}
+
+double poiseuille_error(Collision collision, double magic, int h) {
+  LatticeParams p;
+  p.nx = 3;
+  p.ny = h;
+  p.collision = collision;
+  p.tau = 0.8;
+  p.magic = magic;
+  const double nu = (p.tau - 0.5) / 3.0;
+  const double u_max = 0.01;
+  const double g = 8.0 * nu * u_max / (h * h);
+  p.body_force = {g, 0.0};
+  Lattice<double> lat(p);
+  lat.set_boundary(Side::Bottom, SideBoundary{BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, SideBoundary{BoundaryKind::Wall});
+  // u(y) = g / (2 nu) y (H - y), walls at y = 0 and y = H (halfway between nodes).
+  return steady_error(lat, [&](double y) { return g / (2.0 * nu) * y * (h - y); });
+}
+
+double order(double coarse, double fine) {
+  return std::log2(coarse / fine);
+}
+
+void expect_second_order(Collision collision, double magic, const char* name) {
+  const double e8 = poiseuille_error(collision, magic, 8);
+  const double e16 = poiseuille_error(collision, magic, 16);
+  const double e32 = poiseuille_error(collision, magic, 32);
+  std::printf("%s Poiseuille L2 error H=8 %.3e, H=16 %.3e, H=32 %.3e, orders %.3f %.3f\n", name, e8,
+              e16, e32, order(e8, e16), order(e16, e32));
+  // Reference: halfway bounce-back is second order in the wall position (REFERENCES.md).
+  EXPECT_GE(order(e8, e16), 1.9) << name << ": L2 order between H = 8 and 16 must be >= 1.9";
+  EXPECT_GE(order(e16, e32), 1.9) << name << ": L2 order between H = 16 and 32 must be >= 1.9";
+}
+
+TEST(Poiseuille, BgkSecondOrder) {
+  expect_second_order(Collision::Bgk, 0.0, "BGK tau=0.8");
+}
+
+TEST(Poiseuille, TrtSecondOrder) {
+  expect_second_order(Collision::Trt, 0.25, "TRT Lambda=1/4 tau=0.8");
+}
+
+TEST(Poiseuille, TrtMagicExact) {
+  // TRT with Lambda = 3/16 puts the bounce-back wall exactly halfway: exact to round-off.
+  for (int h : {8, 17}) {
+    const double e = poiseuille_error(Collision::Trt, 3.0 / 16.0, h);
+    std::printf("TRT Lambda=3/16 Poiseuille H=%d L2 error %.3e\n", h, e);
+    EXPECT_LT(e, 1e-11) << "TRT magic 3/16 must be exact to round-off (H = " << h << ")";
+  }
+}
+
+double couette_error(Collision collision) {
+  LatticeParams p;
+  p.nx = 3;
+  p.ny = 12;
+  p.collision = collision;
+  p.tau = 0.7;
+  Lattice<double> lat(p);
+  const double u_wall = 0.02;
+  lat.set_boundary(Side::Bottom, SideBoundary{BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, SideBoundary{BoundaryKind::Wall, {u_wall, 0.0}});
+  return steady_error(lat, [&](double y) { return u_wall * y / p.ny; });
+}
+
+TEST(Couette, ExactToRoundOff) {
+  // A linear profile is reproduced exactly by moving halfway bounce-back (Ladd 1994).
+  const double bgk = couette_error(Collision::Bgk);
+  const double trt = couette_error(Collision::Trt);
+  std::printf("Couette L2 error BGK %.3e, TRT %.3e\n", bgk, trt);
+  EXPECT_LT(bgk, 1e-11) << "BGK Couette must be exact to round-off";
+  EXPECT_LT(trt, 1e-11) << "TRT Couette must be exact to round-off";
+}
+
+} // namespace

@@ -1,0 +1,103 @@
+// A disc moved through fluid at rest against the fixed disc in the matching uniform stream
+// (Galilean invariance of the moving curved wall, its node refill and its momentum exchange).
+#include "hf/lbm/lattice.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace {
+
+using namespace hf::lbm;
+
+// Channel 400 x 60, disc D = 12, U = 0.04, Re = U D / nu = 10, blockage D / H = 0.2.
+constexpr int nx = 400, ny = 60;
+constexpr double radius = 6.0, speed = 0.04, reynolds = 10.0;
+
+LatticeParams channel_params() {
+  LatticeParams p;
+  p.nx = nx;
+  p.ny = ny;
+  p.collision = Collision::Trt;
+  p.tau = 0.5 + 3.0 * speed * 2.0 * radius / reynolds;
+  return p;
+}
+
+// Frame of the disc: uniform inflow U, walls sliding at U, disc fixed at distance s from the inlet.
+double fixed_disc_drag(double s) {
+  Lattice<double> lat(channel_params());
+  lat.set_boundary(Side::Left, {BoundaryKind::Velocity, {speed, 0.0}});
+  lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Bottom, {BoundaryKind::Wall, {speed, 0.0}});
+  lat.set_boundary(Side::Top, {BoundaryKind::Wall, {speed, 0.0}});
+  const int k = lat.add_disc(Disc{s, 0.5 * ny, 0.0, 0.0, 0.0, radius});
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      if (lat.kind(i, j) == NodeKind::Fluid) lat.set_node_equilibrium(i, j, 1.0, speed, 0.0);
+  lat.step(5000);
+  lat.reset_forces();
+  lat.step(1000);
+  return lat.force(k)[0];
+}
+
+TEST(MovingDisc, DragMatchesFixedDiscInUniformStream) {
+  // Frame of the fluid: everything at rest, the disc moves at -U from x = 320 for 6000 steps,
+  // the force averaged over the last 1000 (disc centre from x = 120 to 80, mean s = 100).
+  Lattice<double> lat(channel_params());
+  lat.set_boundary(Side::Left, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Bottom, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, {BoundaryKind::Wall});
+  const int k =
+      lat.add_disc(Disc{320.0, 0.5 * ny, -speed, 0.0, 0.0, radius, false, Motion::Moving});
+  lat.step(5000);
+  lat.reset_forces();
+  lat.step(1000);
+  const double moving = lat.force(k)[0]; // the disc moves towards -x, its drag points to +x
+  const double fixed = fixed_disc_drag(100.0);
+  std::printf("drag: moving disc %.6e, fixed disc in stream %.6e, difference %.3f %%\n", moving,
+              fixed, 100.0 * (moving / fixed - 1.0));
+  EXPECT_NEAR(moving, fixed, 0.02 * fixed) << "moving-disc drag within 2 % of the fixed-disc drag";
+  EXPECT_NEAR(lat.force(k)[1], 0.0, 0.02 * fixed) << "no lift on a centred disc";
+}
+
+TEST(MovingDisc, CrossingPeriodicBoxKeepsMass) {
+  // A disc translating across a periodic box: covered nodes take their mass with them and uncovered
+  // ones are refilled at the neighbours' density. Counting the solid nodes at rho0, the mass drifts
+  // only by the interpolated walls' own error. (A spinning disc adds mass through the wall term of
+  // Eq. 5 on its curved surface, about 1e-3 in 2000 steps at surface speed 0.05: the scheme's cost,
+  // present for a disc that spins in place too, so not tested here.)
+  LatticeParams p;
+  p.nx = 64;
+  p.ny = 64;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  const double vx = 0.05, vy = 0.02, r = 5.3;
+  lat.add_disc(Disc{20.0, 32.0, vx, vy, 0.0, r, false, Motion::Moving});
+  auto mass = [&] { return lat.total_mass() + double(64 * 64 - lat.fluid_nodes()) * p.rho0; };
+  const double m0 = mass();
+  lat.step(2000);
+  const double drift = mass() / m0 - 1.0;
+  std::printf("periodic box: relative mass change %.3e after 2000 steps (108 nodes travelled), "
+              "max Mach %.4f\n",
+              drift, lat.health().max_mach);
+  EXPECT_LT(std::abs(drift), 1e-3) << "mass within 0.1 % after the disc moved 108 nodes";
+  const double disc_mach = std::hypot(vx, vy) / std::sqrt(d2q9::cs2);
+  EXPECT_LT(lat.health().max_mach, 1.5 * disc_mach)
+      << "no node much faster than the disc: no spurious pressure waves";
+}
+
+TEST(MovingDisc, FloatBuildRuns) {
+  LatticeParams p;
+  p.nx = 64;
+  p.ny = 48;
+  p.tau = 0.8;
+  Lattice<float> lat(p);
+  const int k = lat.add_disc(Disc{20.0, 24.0, 0.05, 0.0, 0.0, 6.0, false, Motion::Moving});
+  lat.step(400);
+  EXPECT_NEAR(lat.disc(k).x, 40.0, 1e-9) << "the disc advances by its velocity each step";
+  EXPECT_LT(lat.force(k)[0], 0.0) << "drag opposes the motion";
+}
+
+} // namespace
