@@ -62,6 +62,7 @@ Message to_message(const Forces& f, MessageType type, std::uint64_t window) {
   m.add_array("index", 1, f.index);
   m.add_array("force", 2, f.force);
   m.add_array("torque", 1, f.torque);
+  if (!f.drag.empty()) m.add_array("drag", 2, f.drag);
   return m;
 }
 
@@ -75,6 +76,10 @@ void forces_from(const Message& m, Forces& into) {
   m.array_into("index", 1, into.index);
   m.array_into("force", 2, into.force);
   m.array_into("torque", 1, into.torque);
+  if (m.has_array("drag"))
+    m.array_into("drag", 2, into.drag);
+  else
+    into.drag.clear();
 }
 
 } // namespace hf::cp

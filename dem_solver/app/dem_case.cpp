@@ -109,6 +109,10 @@ Schema wall_schema() {
       Param::real("length", "length", "loaded length, to turn force into stress")
           .def("0.0")
           .at_least(0),
+      Param::real("servo_gain", "velocity/pressure",
+                  "servo: wall speed per stress error; 0 automatic")
+          .def("0.0")
+          .at_least(0),
       Param::real("max_speed", "velocity", "servo: largest wall speed (needed for a servo wall)")
           .def("0.0")
           .at_least(0),
@@ -161,6 +165,7 @@ Wall read_wall(const Section& s) {
   w.length = s.real("length");
   if (w.mode == WallMode::Servo && !(w.length > 0))
     s.fail("length", "must be positive for a servo wall");
+  w.servo_gain = s.real("servo_gain");
   if (s.real("max_speed") > 0)
     w.max_speed = s.real("max_speed");
   else if (w.mode == WallMode::Servo)

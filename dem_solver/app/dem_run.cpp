@@ -21,6 +21,23 @@ void apply_external(System& sys, const std::array<double, 2>& g, const std::vect
   }
 }
 
+// The fluid's instantaneous drag about the velocities the LBM used (the present ones): the force
+// acting is F - D (v - v0), so F + D v0 is held and -D v integrated implicitly.
+void apply_drag(System& sys, const cp::Forces& f) {
+  Particles& p = sys.particles();
+  std::fill(p.drag.begin(), p.drag.end(), 0.0);
+  std::fill(p.drag_rotation.begin(), p.drag_rotation.end(), 0.0);
+  if (f.drag.empty()) return;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    const std::uint32_t i = f.index[k];
+    const double d = f.drag[2 * k], dr = f.drag[2 * k + 1];
+    p.drag[i] = d, p.drag_rotation[i] = dr;
+    p.fx_fluid[i] += d * p.vx[i];
+    p.fy_fluid[i] += d * p.vy[i];
+    p.tq_fluid[i] += dr * p.omega[i];
+  }
+}
+
 std::string run_folder(const CaseFile& c) {
   std::string folder = c.section("output", output_schema()).text("folder");
   if (folder.empty()) {
@@ -138,6 +155,7 @@ cp::Message DemParticipant::step(const cp::Message& m) {
     fluid_tq_[i] = forces_.torque[k];
   }
   apply_external(sys, case_.gravity, fluid_fx_, fluid_fy_, fluid_tq_);
+  apply_drag(sys, forces_);
   const std::int64_t before = sys.step_count();
   sys.step(steps_per_window_);
   if (sys.step_count() / case_.series_every != before / case_.series_every)

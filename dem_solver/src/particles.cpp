@@ -28,6 +28,8 @@ void Particles::add(double px, double py, double radius, double rho) {
   fx_fluid.push_back(0.0);
   fy_fluid.push_back(0.0);
   tq_fluid.push_back(0.0);
+  drag.push_back(0.0);
+  drag_rotation.push_back(0.0);
   x0.push_back(px);
   y0.push_back(py);
   fixed.push_back(0);

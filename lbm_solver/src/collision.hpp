@@ -19,10 +19,38 @@ template <typename T> CollisionCoefficients<T> make_coefficients(const LatticePa
   return {T(1.0 / tau_plus), T(1.0 / tau_minus), T(p.body_force[0]), T(p.body_force[1])};
 }
 
+// e . v for a direction with integer components, written so a zero component costs nothing
+// (0 * x cannot be folded away under IEEE rules).
+template <int EX, int EY, typename T> constexpr T dot(T x, T y) {
+  T r = T(0);
+  if constexpr (EX != 0) r = EX > 0 ? x : -x;
+  if constexpr (EY != 0) r = EX != 0 ? (EY > 0 ? r + y : r - y) : (EY > 0 ? y : -y);
+  return r;
+}
+
+// Relax the pair of opposite directions (A, B = opposite of A) with velocity (EX, EY) for A.
+template <int A, int B, int EX, int EY, bool Forced, typename T>
+inline void relax_pair(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T wr, T base, T ux, T uy,
+                       T uf) {
+  const T eu = dot<EX, EY>(ux, uy);
+  const T feq_sym = wr * (base + T(4.5) * eu * eu);
+  const T feq_anti = T(3) * wr * eu;
+  T d_sym = c.omega_plus * (feq_sym - T(0.5) * (f[A] + f[B]));
+  T d_anti = c.omega_minus * (feq_anti - T(0.5) * (f[A] - f[B]));
+  if constexpr (Forced) {
+    constexpr double wa = d2q9::w[A];
+    const T ef = dot<EX, EY>(c.fx, c.fy);
+    d_sym += (T(1) - T(0.5) * c.omega_plus) * T(wa) * (T(9) * eu * ef - T(3) * uf);
+    d_anti += (T(1) - T(0.5) * c.omega_minus) * T(3 * wa) * ef;
+  }
+  f[A] += d_sym + d_anti;
+  f[B] += d_sym - d_anti;
+}
+
 // Relax f (pre-collision, in place) towards equilibrium. BGK is the TRT case omega- = omega+,
-// so both share this code; returns rho and |u|^2 for the health
-// check. The velocity includes half the force (Guo, Zheng & Shi 2002, Eq. 13); the source term is
-// split into its symmetric and antisymmetric parts, each relaxed with its own rate.
+// so both share this code; returns rho and |u|^2 for the health check. The velocity includes half
+// the force (Guo, Zheng & Shi 2002, Eq. 13); the source term is split into its symmetric and
+// antisymmetric parts, each relaxed with its own rate.
 template <bool Forced, typename T>
 inline void collide(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T& rho_out, T& u2_out) {
   using namespace d2q9;
@@ -37,37 +65,18 @@ inline void collide(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T& rho_o
   const T ux = jx * inv_rho;
   const T uy = jy * inv_rho;
   const T uu = ux * ux + uy * uy;
-  const T sym_force = T(1) - T(0.5) * c.omega_plus;
-  const T anti_force = T(1) - T(0.5) * c.omega_minus;
+  const T base = T(1) - T(1.5) * uu; // equilibrium terms shared by all directions
   const T uf = Forced ? ux * c.fx + uy * c.fy : T(0);
 
   // Rest direction: symmetric only.
-  {
-    const T feq = T(w[0]) * rho * (T(1) - T(1.5) * uu);
-    T src = T(0);
-    if constexpr (Forced) src = T(w[0]) * (-T(3) * uf);
-    f[0] += c.omega_plus * (feq - f[0]) + sym_force * src;
-  }
-#pragma GCC unroll 4
-  for (int a = 1; a <= 4; ++a) {
-    const int pa = a <= 2 ? a : a + 2; // 1, 2, 5, 6 and their opposites 3, 4, 7, 8
-    const int pb = opposite[pa];
-    const T eu = T(ex[pa]) * ux + T(ey[pa]) * uy;
-    const T wr = T(w[pa]) * rho;
-    const T feq_sym = wr * (T(1) + T(4.5) * eu * eu - T(1.5) * uu);
-    const T feq_anti = wr * T(3) * eu;
-    const T f_sym = T(0.5) * (f[pa] + f[pb]);
-    const T f_anti = T(0.5) * (f[pa] - f[pb]);
-    T d_sym = c.omega_plus * (feq_sym - f_sym);
-    T d_anti = c.omega_minus * (feq_anti - f_anti);
-    if constexpr (Forced) {
-      const T ef = T(ex[pa]) * c.fx + T(ey[pa]) * c.fy;
-      d_sym += sym_force * T(w[pa]) * (T(9) * eu * ef - T(3) * uf);
-      d_anti += anti_force * T(w[pa]) * T(3) * ef;
-    }
-    f[pa] += d_sym + d_anti;
-    f[pb] += d_sym - d_anti;
-  }
+  T d0 = c.omega_plus * (T(w[0]) * rho * base - f[0]);
+  if constexpr (Forced) d0 += (T(1) - T(0.5) * c.omega_plus) * T(w[0]) * (-T(3) * uf);
+  f[0] += d0;
+  const T wr_axis = T(w[1]) * rho, wr_diag = T(w[5]) * rho;
+  relax_pair<1, 3, 1, 0, Forced>(f, c, wr_axis, base, ux, uy, uf);
+  relax_pair<2, 4, 0, 1, Forced>(f, c, wr_axis, base, ux, uy, uf);
+  relax_pair<5, 7, 1, 1, Forced>(f, c, wr_diag, base, ux, uy, uf);
+  relax_pair<6, 8, -1, 1, Forced>(f, c, wr_diag, base, ux, uy, uf);
   rho_out = rho;
   u2_out = uu;
 }

@@ -5,20 +5,39 @@
 
 namespace hf::lbm {
 
+namespace {
+constexpr std::size_t prefetch_distance = 8; // links ahead, enough to cover a memory latency
+} // namespace
+
 template <typename T> void Lattice<T>::apply_disc_links() {
   using namespace d2q9;
   const int nd = disc_count();
+  const double rho0 = params_.rho0;
   T* fa[q];
   for (int a = 0; a < q; ++a) fa[a] = f(a);
   const T* density = density_.data();
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
+    if (pmoved_[k]) update_links(k); // while this disc's links are hot in cache
+    pmoved_[k] = 0;
     const std::vector<Link>& links = links_[k];
     const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
     double force_x = 0.0, force_y = 0.0, torque = 0.0;
     std::int32_t rho_node = -1;
     T rho_w = T(0);
-    for (const Link& link : links) {
+    const std::size_t nl = links.size();
+    for (std::size_t l = 0; l < nl; ++l) {
+      // The populations were written around the cache: fetch a few links ahead.
+      if (l + prefetch_distance < nl) {
+        const Link& next = links[l + prefetch_distance];
+        const auto xn = static_cast<std::size_t>(next.node);
+        __builtin_prefetch(fa[next.dir] + xn);
+        __builtin_prefetch(fa[opposite[next.dir]] + xn);
+        __builtin_prefetch(fa[next.dir] + static_cast<std::size_t>(next.far));
+        __builtin_prefetch(fa[opposite[next.dir]] + static_cast<std::size_t>(next.target), 1);
+        __builtin_prefetch(density + xn);
+      }
+      const Link& link = links[l];
       const std::size_t xf = static_cast<std::size_t>(link.node);
       const int a = link.dir, b = opposite[a];
       const T rx = link.rx, ry = link.ry;
@@ -45,9 +64,13 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       const T f_out = link.w_arrived * f_arrived + link.w_in * f_in + link.w_away * f_away -
                       link.w_wall * wall_term;
       fa[b][static_cast<std::size_t>(link.target)] = f_out;
-      // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out.
-      const double lfx = double(ex[a]) * (f_in + f_out) - double(uwx) * (f_in - f_out);
-      const double lfy = double(ey[a]) * (f_in + f_out) - double(uwy) * (f_in - f_out);
+      // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out, less the reference pressure
+      // c_s^2 rho0 (its share on this link, 2 w_a rho0 e_a): a disc feels the gauge pressure, as a
+      // rock at rest in fluid at the reference pressure does. Over a wholly wetted disc the share
+      // sums to zero, so this only matters where discs touch walls or one another.
+      const double gauge = double(f_in) + double(f_out) - 2.0 * w[a] * rho0;
+      const double lfx = double(ex[a]) * gauge - double(uwx) * (f_in - f_out);
+      const double lfy = double(ey[a]) * gauge - double(uwy) * (f_in - f_out);
       force_x += lfx;
       force_y += lfy;
       torque += double(rx) * lfy - double(ry) * lfx;

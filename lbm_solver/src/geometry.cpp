@@ -397,12 +397,11 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
-    if (pdirty_[k])
+    if (pdirty_[k]) {
       build_links(k);
-    else if (pmoved_[k])
-      update_links(k);
+      pmoved_[k] = 0; // freshly built at the current position
+    }
     pdirty_[k] = 0;
-    pmoved_[k] = 0;
   }
 #pragma omp parallel for schedule(dynamic, 32) num_threads(threads()) if (lattice_parallel)
   for (int j = 0; j < ny_; ++j)
@@ -420,5 +419,7 @@ template void Lattice<float>::settle_released(bool);
 template void Lattice<double>::settle_released(bool);
 template void Lattice<float>::refresh_geometry();
 template void Lattice<double>::refresh_geometry();
+template void Lattice<float>::update_links(int);
+template void Lattice<double>::update_links(int);
 
 } // namespace hf::lbm

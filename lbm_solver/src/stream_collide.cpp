@@ -111,11 +111,14 @@ void run_bulk(const Kernel& kernel, const Runs& runs, int ny, int threads, bool 
   using T = std::remove_const_t<std::remove_pointer_t<decltype(kernel.src)>>;
   T mu2 = T(0);
   std::int64_t nbad = 0;
-#pragma omp parallel for schedule(static) reduction(max : mu2) reduction(+ : nbad)                 \
-    num_threads(threads) if (parallel)
-  for (int j = 0; j < ny; ++j)
-    for (const auto& run : runs[static_cast<std::size_t>(j)]) kernel(run.begin, run.end, mu2, nbad);
-  _mm_sfence(); // order the non-temporal stores before the next phase reads them
+#pragma omp parallel num_threads(threads) if (parallel) reduction(max : mu2) reduction(+ : nbad)
+  {
+#pragma omp for schedule(static) nowait
+    for (int j = 0; j < ny; ++j)
+      for (const auto& run : runs[static_cast<std::size_t>(j)])
+        kernel(run.begin, run.end, mu2, nbad);
+    _mm_sfence(); // each thread orders its non-temporal stores before the closing barrier
+  }
   max_u2 = double(mu2);
   bad = nbad;
 }

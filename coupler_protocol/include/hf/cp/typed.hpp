@@ -34,9 +34,11 @@ Kinematics kinematics_from(const Message& m);
 void kinematics_from(const Message& m, Kinematics& into);
 
 // Fluid force and torque per particle: LBM to orchestrator in RESULT, orchestrator to DEM in STEP.
+// `drag` (optional, empty when absent): per particle the translational and rotational coefficients
+// of the fluid's instantaneous response to the particle's motion (PROTOCOL.md section 6).
 struct Forces {
   std::vector<std::uint32_t> index;
-  std::vector<double> force, torque;
+  std::vector<double> force, torque, drag;
   std::size_t size() const { return index.size(); }
 };
 Message to_message(const Forces& f, MessageType type, std::uint64_t window);

@@ -24,8 +24,13 @@ struct Particles {
   std::vector<double> inertia;    // m r^2 / 2
   std::vector<double> fx, fy, tq; // contact + bond + wall force and torque of the last step
   std::vector<double> fx_fluid, fy_fluid, tq_fluid; // external (fluid) force and torque
-  std::vector<double> x0, y0;                       // position at start, for the displacement
-  std::vector<std::uint8_t> fixed;                  // FixedDof bits
+  // Instantaneous fluid drag: the external force acting is fx_fluid - drag vx (likewise y) and the
+  // torque tq_fluid - drag_rotation omega, integrated implicitly. A coupled LBM reports these
+  // coefficients; treated explicitly, a stiff fluid response on a light disc would oscillate with
+  // growing amplitude (drag dt / m > 2). Zero unless the caller sets them.
+  std::vector<double> drag, drag_rotation;
+  std::vector<double> x0, y0;      // position at start, for the displacement
+  std::vector<std::uint8_t> fixed; // FixedDof bits
 
   std::size_t size() const { return x.size(); }
 

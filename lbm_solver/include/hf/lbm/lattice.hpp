@@ -101,7 +101,6 @@ private:
   }
   T* f(int a) { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
   const T* f(int a) const { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
-  T* f_next(int a) { return pop_[1 - cur_].data() + static_cast<std::size_t>(a) * n_; }
   bool periodic_x() const { return sides_[0].kind == BoundaryKind::Periodic; }
   bool periodic_y() const { return sides_[2].kind == BoundaryKind::Periodic; }
   // Padded index of (i, j) after periodic wrapping; a ghost node where the side is not periodic.
