@@ -50,17 +50,21 @@ template <typename T> const char* precision() {
 }
 
 // Ceiling: every node reads and writes its nine values in place, 2 * 9 * sizeof(T) bytes per node.
-template <typename T> double ceiling_mlups(int n, int threads, const Options& o) {
-  const std::size_t nodes = std::size_t(n) * n;
-  AlignedBuffer<T> buffer(9 * nodes);
-  T* f = buffer.data();
+template <typename T> struct Ceiling {
+  std::size_t nodes;
+  int threads;
+  AlignedBuffer<T> buffer;
+
+  Ceiling(int n, int threads_) : nodes(std::size_t(n) * n), threads(threads_), buffer(9 * nodes) {
+    T* f = buffer.data();
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t i = 0; i < 9 * nodes; ++i) f[i] = T(1) / T(9);
-  const int steps = steps_for(std::int64_t(nodes), o.quick);
-  T* __restrict p[9];
-  for (int a = 0; a < 9; ++a) p[a] = f + a * nodes;
-  const auto count = static_cast<std::ptrdiff_t>(nodes);
-  auto sweep = [&] {
+    for (std::size_t i = 0; i < 9 * nodes; ++i) f[i] = T(1) / T(9);
+  }
+
+  void sweep(int steps) {
+    T* __restrict p[9];
+    for (int a = 0; a < 9; ++a) p[a] = buffer.data() + a * nodes;
+    const auto count = static_cast<std::ptrdiff_t>(nodes);
     for (int s = 0; s < steps; ++s) {
 #pragma omp parallel for simd schedule(static) num_threads(threads)
       for (std::ptrdiff_t i = 0; i < count; ++i) {
@@ -73,10 +77,13 @@ template <typename T> double ceiling_mlups(int n, int threads, const Options& o)
         for (int a = 0; a < 9; ++a) p[a][i] = v[a] + T(1e-7) * (sum - T(1));
       }
     }
-  };
-  sweep();
-  const double t = median_seconds(o.repetitions, sweep);
-  return double(nodes) * steps / t * 1e-6;
+  }
+};
+
+template <typename Fn> double seconds(Fn&& fn) {
+  const auto start = Clock::now();
+  fn();
+  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 void print(const std::string& fields) {
@@ -112,17 +119,33 @@ template <typename T> double lattice_mlups(Lattice<T>& lat, const Options& o) {
   return double(fluid) * steps / t * 1e-6;
 }
 
-template <typename T> double cavity_mlups(int n, int threads, const Options& o) {
+template <typename T> Lattice<T> cavity(int n, int threads) {
   Lattice<T> lat(bulk_params(n, threads));
   for (Side s : {Side::Left, Side::Right, Side::Bottom}) lat.set_boundary(s, {BoundaryKind::Wall});
   lat.set_boundary(Side::Top, {BoundaryKind::Wall, {0.05, 0.0}});
+  return lat;
+}
+
+template <typename T> double cavity_mlups(int n, int threads, const Options& o) {
+  Lattice<T> lat = cavity<T>(n, threads);
   return lattice_mlups(lat, o);
 }
 
+// The cavity and the ceiling alternate repetition by repetition so both see the same machine load.
 template <typename T> void bulk(int n, int threads, const Options& o) {
-  const double ceiling = ceiling_mlups<T>(n, threads, o);
-  const double mlups = cavity_mlups<T>(n, threads, o);
-  print(common("cavity", precision<T>(), threads, n, n, mlups, ceiling));
+  Lattice<T> lat = cavity<T>(n, threads);
+  Ceiling<T> ceiling(n, threads);
+  const int steps = steps_for(std::int64_t(n) * n, o.quick);
+  lat.step(2);
+  ceiling.sweep(2);
+  std::vector<double> t_lattice, t_ceiling;
+  for (int r = 0; r < o.repetitions; ++r) {
+    t_ceiling.push_back(seconds([&] { ceiling.sweep(steps); }));
+    t_lattice.push_back(seconds([&] { lat.step(steps); }));
+  }
+  const double updates = double(n) * n * steps * 1e-6;
+  print(common("cavity", precision<T>(), threads, n, n, updates / median(t_lattice),
+               updates / median(t_ceiling)));
 }
 
 // A few thousand discs moving through a periodic 1024^2 box; MLUPS per fluid node, against the

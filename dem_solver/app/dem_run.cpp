@@ -38,18 +38,6 @@ void apply_drag(System& sys, const cp::Forces& f) {
   }
 }
 
-std::string run_folder(const CaseFile& c) {
-  std::string folder = c.section("output", output_schema()).text("folder");
-  if (folder.empty()) {
-    const std::filesystem::path p(c.name());
-    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
-    folder =
-        "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + "_dem";
-  }
-  std::filesystem::create_directories(folder);
-  return folder;
-}
-
 } // namespace
 
 void print_derived(const DemCase& dc, std::ostream& out) {
@@ -74,7 +62,7 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : dc.end_time / 10;
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / dt));
-  DemOutput out(run_folder(c), c.text());
+  DemOutput out(run_folder(c, "_dem"), c.text());
   apply_external(sys, dc.gravity, {}, {}, {});
   std::int64_t index = 0;
   out.write(sys, index++, sys.time(), {}, {});

@@ -11,18 +11,6 @@
 namespace hf::lbm {
 namespace {
 
-std::string run_folder(const CaseFile& c) {
-  std::string folder = c.section("output", output_schema()).text("folder");
-  if (folder.empty()) {
-    const std::filesystem::path p(c.name());
-    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
-    folder =
-        "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + "_lbm";
-  }
-  std::filesystem::create_directories(folder);
-  return folder;
-}
-
 // Force and torque of every disc in model units, as (fx, fy, torque) rows.
 template <typename T>
 std::vector<double> disc_forces(const Lattice<T>& lat, const UnitConverter& u) {
@@ -44,7 +32,7 @@ template <typename T> int run_standalone_typed(const CaseFile& c, const LbmCase&
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / u.dt()));
-  const std::string dir = run_folder(c);
+  const std::string dir = run_folder(c, "_lbm");
   LbmOutput out(dir, c.text(), lc);
   std::FILE* series = std::fopen((dir + "/lbm_series.csv").c_str(), "w");
   if (!series) throw RunError(dir + "/lbm_series.csv: cannot create");

@@ -1,6 +1,5 @@
 #include "coupling_config.hpp"
 #include "hf/output_schema.hpp"
-#include <filesystem>
 #include <sstream>
 
 namespace hf::orch {
@@ -64,13 +63,7 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   cfg.lbm_command = split_words(s.text("lbm_command"));
   if (cfg.dem_command.empty()) cfg.dem_command = {program_dir + "/dem_solver"};
   if (cfg.lbm_command.empty()) cfg.lbm_command = {program_dir + "/lbm_solver"};
-  std::string folder = o.text("folder");
-  if (folder.empty()) {
-    const std::filesystem::path p(c.name());
-    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
-    folder = "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string());
-  }
-  cfg.run_dir = std::filesystem::absolute(folder).lexically_normal().string();
+  cfg.run_dir = run_folder(c);
   cfg.output_interval = o.real("interval");
   return cfg;
 }

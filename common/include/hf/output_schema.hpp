@@ -1,21 +1,17 @@
 // The [output] section, shared by every executable so that a coupled case reads the same
 // everywhere.
 #pragma once
+#include "hf/case_file.hpp"
 #include "hf/schema.hpp"
+#include <string>
 
 namespace hf {
 
-inline Schema output_schema() {
-  Schema s;
-  s.name = "output";
-  s.params = {
-      Param::text("folder", "run folder for every output file; relative to the working directory")
-          .def("\"\""),
-      Param::real("interval", "model time", "time between outputs; 0 writes 10 evenly spaced")
-          .def("0.0")
-          .at_least(0),
-  };
-  return s;
-}
+Schema output_schema();
+
+// The run folder, absolute: [output] folder, or runs/NAME where NAME is the case's folder (for a
+// file called case.toml) or file name, followed by `suffix` ("_lbm" for a standalone LBM run).
+// The folder is created.
+std::string run_folder(const CaseFile& c, const std::string& suffix = "");
 
 } // namespace hf

@@ -37,7 +37,9 @@ public:
   const SideBoundary& boundary(Side side) const { return sides_[static_cast<int>(side)]; }
   void set_solid(int i, int j, bool solid);  // static solid mask (walls, porous matrix)
   int add_disc(const Disc& disc);            // returns the disc's index
-  void update_disc(int k, const Disc& disc); // a new state, e.g. from a coupled DEM
+  // A new state, e.g. from a coupled DEM at a window start; the nodes it uncovers are refilled
+  // (and the overlapped ones re-owned) at the start of the next step.
+  void update_disc(int k, const Disc& disc);
   Disc disc(int k) const;
   int disc_count() const { return static_cast<int>(px_.size()); }
   void set_injection(const Injection& injection);

@@ -1,0 +1,32 @@
+#include "hf/output_schema.hpp"
+#include <filesystem>
+
+namespace hf {
+
+Schema output_schema() {
+  Schema s;
+  s.name = "output";
+  s.params = {
+      Param::text("folder", "run folder for every output file; relative to the working directory")
+          .def("\"\""),
+      Param::real("interval", "model time", "time between outputs; 0 writes 10 evenly spaced")
+          .def("0.0")
+          .at_least(0),
+  };
+  return s;
+}
+
+std::string run_folder(const CaseFile& c, const std::string& suffix) {
+  std::string folder = c.section("output", output_schema()).text("folder");
+  if (folder.empty()) {
+    const std::filesystem::path p(c.name());
+    const std::string parent = std::filesystem::absolute(p).parent_path().filename().string();
+    folder =
+        "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + suffix;
+  }
+  const std::filesystem::path dir = std::filesystem::absolute(folder).lexically_normal();
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+} // namespace hf
