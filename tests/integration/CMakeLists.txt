@@ -12,3 +12,7 @@ set_tests_properties(settling_disc_coupled PROPERTIES TIMEOUT 600)
 add_test(NAME executables_usage_output_faults
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_executables.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(executables_usage_output_faults PROPERTIES TIMEOUT 600)
+
+# dem_solver and lbm_solver driven through a whole protocol run by a bare Python orchestrator side.
+add_test(NAME solvers_driven_from_python
+         COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_from_python.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,163 @@
+"""dem_solver and lbm_solver as protocol participants driven by a bare Python orchestrator side
+(coupler_protocol/python): HELLO, CONFIG, STATIC, STEP/RESULT, OUTPUT, CHECKPOINT refused, FINISH.
+
+    test_drive_from_python.py BIN_DIR REPO_ROOT
+"""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import zmq
+
+BIN = ROOT = None
+WAIT = 20000
+
+
+class Router:
+    def __init__(self, endpoint):
+        self.ctx = zmq.Context()
+        self.sock = self.ctx.socket(zmq.ROUTER)
+        self.sock.setsockopt(zmq.LINGER, 0)
+        self.sock.bind(endpoint)
+
+    def send(self, role, msg):
+        self.sock.send_multipart([role.encode()] + hfcp.encode(msg))
+
+    def receive(self):
+        if not self.sock.poll(WAIT):
+            raise AssertionError("no message within %d ms" % WAIT)
+        frames = self.sock.recv_multipart()
+        return frames[0].decode(), hfcp.decode(frames[1:], "solver")
+
+    def close(self):
+        self.sock.close()
+        self.ctx.term()
+
+
+def handshake(r, role, case_path, run_dir, overrides=""):
+    got, hello = r.receive()
+    assert got == role and hello.type == hfcp.HELLO and hello.text("role") == role
+    r.send(role, hfcp.Message(hfcp.HELLO, reply=True, meta={"name": "test", "version": "1"}))
+    with open(case_path) as f:
+        text = f.read()
+    meta = {"stage": "case", "case": text, "case_name": case_path, "run_dir": run_dir}
+    if overrides:
+        meta["overrides"] = overrides
+    r.send(role, hfcp.Message(hfcp.CONFIG, meta=meta))
+    _, reply = r.receive()
+    assert reply.type == hfcp.CONFIG and reply.reply, reply.label
+    return reply
+
+
+class DriveSolvers(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.endpoint = "ipc://" + os.path.join(self.tmp.name, "sock")
+        self.router = Router(self.endpoint)
+        self.procs = []
+
+    def tearDown(self):
+        for proc in self.procs:
+            if proc.poll() is None:
+                proc.kill()
+            proc.wait()
+            proc.stderr.close()
+        self.router.close()
+        self.tmp.cleanup()
+
+    def start(self, name):
+        proc = subprocess.Popen([os.path.join(BIN, name), "--connect", self.endpoint],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self.procs.append(proc)
+        return proc
+
+    def finish(self, proc, role):
+        r = self.router
+        r.send(role, hfcp.Message(hfcp.CHECKPOINT, meta={"path": "x"}))
+        _, refused = r.receive()
+        self.assertEqual(refused.type, hfcp.ERROR)
+        self.assertTrue(refused.text("reason").startswith("not supported"))
+        r.send(role, hfcp.Message(hfcp.FINISH, meta={"reason": "done"}))
+        _, done = r.receive()
+        self.assertEqual((done.type, done.reply), (hfcp.FINISH, True))
+        self.assertEqual(proc.wait(timeout=10), 0, proc.stderr.read())
+
+    def test_dem_solver_takes_forces_and_returns_kinematics(self):
+        proc = self.start("dem_solver")
+        r = self.router
+        reply = handshake(r, "dem", os.path.join(ROOT, "cases", "two_discs", "case.toml"), self.tmp.name)
+        dt = float(reply.text("dt_stable"))
+        r.send("dem", hfcp.Message(hfcp.CONFIG, meta={"stage": "steps", "dt": repr(dt / 2),
+                                                      "steps_per_window": "10", "windows": "3", "t0": "0"}))
+        self.assertTrue(r.receive()[1].reply)
+        _, static = r.receive()
+        self.assertEqual((static.type, static.item_count), (hfcp.STATIC, 2))
+        x0 = static.array("x", np.float64, 2).copy()
+        # A fluid force pushing both discs along +y.
+        force = np.array([[0.0, 1.0], [0.0, 1.0]])
+        r.send("dem", hfcp.Message(hfcp.STEP, window=0, meta={"t": "0"}, arrays={
+            "index": np.arange(2, dtype=np.uint32), "force": force, "torque": np.zeros(2)}))
+        _, res = r.receive()
+        self.assertEqual((res.type, res.window), (hfcp.RESULT, 0))
+        self.assertEqual(int(res.text("steps")), 10)
+        x1 = res.array("x", np.float64, 2)
+        self.assertTrue(np.all(x1[:, 1] > x0[:, 1]))           # pushed up
+        self.assertGreater(x1[0, 0], x0[0, 0])                   # still moving at +1 along x
+        r.send("dem", hfcp.Message(hfcp.OUTPUT, window=1, meta={"t": repr(10 * dt / 2), "output_index": "0"}))
+        _, out = r.receive()
+        self.assertIn("Polyvertex", out.text("xdmf"))
+        self.assertTrue(os.path.exists(os.path.join(self.tmp.name, "dem.h5")))
+        self.finish(proc, "dem")
+
+    def test_lbm_solver_takes_kinematics_and_returns_forces(self):
+        proc = self.start("lbm_solver")
+        r = self.router
+        case = os.path.join(ROOT, "cases", "settling_disc", "case.toml")
+        reply = handshake(r, "lbm", case, self.tmp.name)
+        dt = float(reply.text("dt"))
+        self.assertIn("derived.tau", reply.meta)
+        r.send("lbm", hfcp.Message(hfcp.CONFIG, meta={"stage": "steps", "dt": repr(dt),
+                                                      "steps_per_window": "5", "windows": "4", "t0": "0"}))
+        self.assertTrue(r.receive()[1].reply)
+        # One disc moving down through fluid at rest: the fluid pushes back up.
+        r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"}, arrays={
+            "id": np.zeros(1, dtype=np.uint64), "radius": np.array([0.1]),
+            "x": np.array([[0.5, 2.0]]), "v": np.array([[0.0, -0.3]]), "omega": np.zeros(1)}))
+        self.assertTrue(r.receive()[1].reply)
+        for k in range(3):
+            r.send("lbm", hfcp.Message(hfcp.STEP, window=k, meta={"t": repr(5 * k * dt)}, arrays={
+                "index": np.zeros(1, dtype=np.uint32), "x": np.array([[0.5, 2.0 - 0.3 * 5 * k * dt]]),
+                "v": np.array([[0.0, -0.3]]), "omega": np.zeros(1)}))
+            _, res = r.receive()
+            self.assertEqual((res.type, res.window), (hfcp.RESULT, k))
+            self.assertEqual(int(res.text("steps")), 5 * (k + 1))
+            force = res.array("force", np.float64, 2)
+        self.assertGreater(force[0, 1], 0.0)
+        self.assertLess(float(res.text("max_mach")), 0.3)
+        r.send("lbm", hfcp.Message(hfcp.OUTPUT, window=3, meta={"t": repr(15 * dt), "output_index": "0"}))
+        _, out = r.receive()
+        self.assertIn("3DCoRectMesh", out.text("xdmf"))
+        self.finish(proc, "lbm")
+
+    def test_a_bad_case_is_answered_with_an_error_of_kind_usage(self):
+        proc = self.start("lbm_solver")
+        r = self.router
+        got, hello = r.receive()
+        r.send("lbm", hfcp.Message(hfcp.HELLO, reply=True, meta={"name": "test", "version": "1"}))
+        r.send("lbm", hfcp.Message(hfcp.CONFIG, meta={"stage": "case", "case": "[lbm]\nnx = 1\n",
+                                                      "case_name": "bad.toml", "run_dir": self.tmp.name}))
+        _, err = r.receive()
+        self.assertEqual(err.type, hfcp.ERROR)
+        self.assertEqual(err.text("kind"), "usage")
+        self.assertIn("bad.toml", err.text("reason"))
+        self.assertEqual(proc.wait(timeout=10), 2)
+
+
+if __name__ == "__main__":
+    BIN, ROOT = sys.argv.pop(1), sys.argv.pop(1)
+    sys.path.insert(0, os.path.join(ROOT, "coupler_protocol", "python"))
+    import hfcp  # noqa: E402
+    unittest.main()
