@@ -326,6 +326,8 @@ void CoupledRun::run_windows() {
     else
       window_parallel(k);
     series_->add(k + 1, window_time(k + 1), health_);
+    // Kept current, so that a run that fails or is interrupted still reports its loop time.
+    timings_.loop_s = seconds_since(t0);
     const bool last = k + 1 == sub_.windows;
     const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
                      std::floor(window_time(k) / interval + 1e-9);

@@ -14,6 +14,7 @@ import unittest
 import xml.etree.ElementTree as ET
 
 import h5py
+import numpy as np
 
 BIN = ROOT = None
 
@@ -83,6 +84,31 @@ class LbmSolver(unittest.TestCase):
                 self.assertGreater(u[-1, 0, 0], u[0, 0, 0])  # the top wall drags the fluid
             root = ET.parse(os.path.join(d, "lbm.xmf")).getroot()
             self.assertEqual(len(root.findall(".//Grid[@GridType='Uniform']")), 5)
+
+
+    def test_solid_mask_from_hdf5_becomes_wall_nodes(self):
+        with tempfile.TemporaryDirectory() as d:
+            mask = np.zeros((32, 4))
+            mask[10:14, 1:3] = 1
+            with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
+                f["solid"] = mask
+            text = read(case("poiseuille", "case.toml")).replace(
+                "end_time = 60.0", 'end_time = 1.0\nsolid_mask = "mask.h5:/solid"')
+            p = run([exe("lbm_solver"), write(d, "case.toml", text), "--set", "output.folder=" + d])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with h5py.File(os.path.join(d, "lbm.h5"), "r") as f:
+                kind = f["fields"][sorted(f["fields"])[-1]]["kind"][...]
+            self.assertTrue(np.array_equal(kind == 1, mask == 1))
+
+    def test_mask_of_the_wrong_shape_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
+                f["solid"] = np.zeros((4, 32))
+            text = read(case("poiseuille", "case.toml")).replace(
+                "end_time = 60.0", 'end_time = 1.0\nsolid_mask = "mask.h5:/solid"')
+            p = run([exe("lbm_solver"), write(d, "case.toml", text)])
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
 
 
 class DemSolver(unittest.TestCase):
