@@ -77,20 +77,11 @@ double add_contact_forces(std::vector<ContactPair>& pairs, Particles& p, double 
     const double vt = dvy * nx - dvx * ny - (w[i] * ai + w[j] * aj);
     const double fn = c.kn * delta - c.cn * vn; // on j along n, compression positive
     double xi = c.xi + vt * dt;
-    double ft = -c.ks * xi;
-    const double fmax = friction * std::max(fn, 0.0);
     // The previous step's dashpot force acted over two half kicks around the previous full step,
     // whose velocity is the mean of the previous and present mid-step ones.
     dissipated += c.cn * c.vn_prev * 0.5 * (c.vn_prev + vn) * dt;
     c.vn_prev = vn;
-    if (std::abs(ft) > fmax) {
-      const double capped = std::copysign(fmax, ft);
-      const double xi_capped = c.ks > 0.0 ? -capped / c.ks : 0.0;
-      // Work of the step's mean tangential force over the slip (trapezoid, as the two half kicks).
-      dissipated += 0.5 * c.ks * (c.xi + xi_capped) * (xi - xi_capped);
-      ft = capped;
-      xi = xi_capped;
-    }
+    const double ft = coulomb_limited(c.ks, c.xi, xi, fn, friction, dissipated);
     c.xi = xi;
     const double fjx = fn * nx - ft * ny, fjy = fn * ny + ft * nx;
     fx[j] += fjx;

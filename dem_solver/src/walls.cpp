@@ -76,16 +76,7 @@ double add_wall_forces(Wall& w, std::vector<WallContact>& contacts, Particles& p
     const double vt = rvx * tx + rvy * ty - p.omega[i] * arm;
     const double fn = c.kn * delta - c.cn * vn;
     double xi = c.xi + vt * dt;
-    double ft = -c.ks * xi;
-    const double fmax = w.friction * std::max(fn, 0.0);
-    if (std::abs(ft) > fmax) {
-      const double capped = std::copysign(fmax, ft);
-      const double xi_capped = c.ks > 0.0 ? -capped / c.ks : 0.0;
-      // Work of the step's mean tangential force over the slip (trapezoid, as the two half kicks).
-      dissipated += 0.5 * c.ks * (c.xi + xi_capped) * (xi - xi_capped);
-      ft = capped;
-      xi = xi_capped;
-    }
+    const double ft = coulomb_limited(c.ks, c.xi, xi, fn, w.friction, dissipated);
     c.xi = xi;
     c.fn = fn;
     const double fpx = fn * w.nx + ft * tx, fpy = fn * w.ny + ft * ty;

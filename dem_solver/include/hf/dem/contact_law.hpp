@@ -31,6 +31,22 @@ struct ContactPair {
   double vn_prev; // normal relative velocity of the last step, 0 when apart (dissipation tally)
 };
 
+// Coulomb's limit on a tangential spring (Cundall & Strack 1979): given the spring's previous and
+// trial elongation xi_old, xi and the normal force fn, returns the tangential force -ks xi capped
+// at friction fn, sliding the spring back to the cap; `dissipated` gains the work of the slip.
+inline double coulomb_limited(double ks, double xi_old, double& xi, double fn, double friction,
+                              double& dissipated) {
+  const double ft = -ks * xi;
+  const double fmax = friction * (fn > 0.0 ? fn : 0.0);
+  if (!(ft > fmax || ft < -fmax)) return ft;
+  const double capped = ft > 0.0 ? fmax : -fmax;
+  const double xi_capped = ks > 0.0 ? -capped / ks : 0.0;
+  // Work of the step's mean tangential force over the slip (trapezoid, as the two half kicks).
+  dissipated += 0.5 * ks * (xi_old + xi_capped) * (xi - xi_capped);
+  xi = xi_capped;
+  return capped;
+}
+
 // Adds the contact forces of all touching pairs into p.fx, p.fy, p.tq; each pair once. The
 // relative velocity is the mid-step one of velocity Verlet, so xi grows by the true relative
 // tangential displacement of the step. Returns the energy dissipated by dashpots and sliding.
