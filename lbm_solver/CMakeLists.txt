@@ -11,9 +11,11 @@ add_library(hf_lbm
 target_include_directories(hf_lbm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hf_lbm PUBLIC hf_common PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(hf_lbm PRIVATE -O3)
-# Masked vector remainders: the short fluid runs of porous scenes stay vectorised.
-set_source_files_properties(src/stream_collide.cpp PROPERTIES COMPILE_OPTIONS
-  "--param=vect-partial-vector-usage=2")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # Masked vector remainders: the short fluid runs of porous scenes stay vectorised.
+  set_source_files_properties(src/stream_collide.cpp PROPERTIES COMPILE_OPTIONS
+    "--param=vect-partial-vector-usage=2")
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)

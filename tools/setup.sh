@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(build-essential cmake pkg-config git
+packages=(build-essential cmake pkg-config git procps
           libzmq3-dev cppzmq-dev libeigen3-dev libhdf5-dev libgtest-dev libtoml11-dev
           python3 python3-zmq python3-numpy python3-h5py python3-matplotlib)
 

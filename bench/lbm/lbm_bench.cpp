@@ -29,16 +29,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-template <typename Fn> double median_seconds(int repetitions, Fn&& fn) {
-  std::vector<double> t;
-  for (int r = 0; r < repetitions; ++r) {
-    const auto start = Clock::now();
-    fn();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  return median(t);
-}
-
 int steps_for(std::int64_t nodes, bool quick) {
   // About 2e8 node updates per repetition (2e7 when quick), at least 2 steps.
   const double target = quick ? 2e7 : 2e8;
@@ -110,13 +100,20 @@ LatticeParams bulk_params(int n, int threads) {
   return p;
 }
 
-// Median MLUPS of a lattice over the fluid nodes it has.
-template <typename T> double lattice_mlups(Lattice<T>& lat, const Options& o) {
-  const std::int64_t fluid = lat.fluid_nodes();
-  const int steps = steps_for(std::int64_t(lat.nx()) * lat.ny(), o.quick);
-  lat.step(2);
-  const double t = median_seconds(o.repetitions, [&] { lat.step(steps); });
-  return double(fluid) * steps / t * 1e-6;
+// Median MLUPS (over the fluid nodes) of a scene and of its reference lattice, their repetitions
+// alternating so both see the same machine load.
+template <typename T>
+std::array<double, 2> paired_mlups(Lattice<T>& scene, Lattice<T>& reference, const Options& o) {
+  const int steps = steps_for(std::int64_t(scene.nx()) * scene.ny(), o.quick);
+  scene.step(2);
+  reference.step(2);
+  std::vector<double> t_scene, t_reference;
+  for (int r = 0; r < o.repetitions; ++r) {
+    t_reference.push_back(seconds([&] { reference.step(steps); }));
+    t_scene.push_back(seconds([&] { scene.step(steps); }));
+  }
+  return {double(scene.fluid_nodes()) * steps / median(t_scene) * 1e-6,
+          double(reference.fluid_nodes()) * steps / median(t_reference) * 1e-6};
 }
 
 template <typename T> Lattice<T> cavity(int n, int threads) {
@@ -124,11 +121,6 @@ template <typename T> Lattice<T> cavity(int n, int threads) {
   for (Side s : {Side::Left, Side::Right, Side::Bottom}) lat.set_boundary(s, {BoundaryKind::Wall});
   lat.set_boundary(Side::Top, {BoundaryKind::Wall, {0.05, 0.0}});
   return lat;
-}
-
-template <typename T> double cavity_mlups(int n, int threads, const Options& o) {
-  Lattice<T> lat = cavity<T>(n, threads);
-  return lattice_mlups(lat, o);
 }
 
 // The cavity and the ceiling alternate repetition by repetition so both see the same machine load.
@@ -152,7 +144,7 @@ template <typename T> void bulk(int n, int threads, const Options& o) {
 // bulk cavity rate of the same lattice.
 template <typename T> void moving_discs(int threads, const Options& o) {
   const int n = 1024, count = 3000;
-  const double bulk_rate = cavity_mlups<T>(n, threads, o);
+  Lattice<T> bulk_lattice = cavity<T>(n, threads);
   Lattice<T> lat(bulk_params(n, threads));
   std::mt19937 rng(7);
   // Speeds of DEM grains in lattice units are small; gaps of 4 nodes keep the discs apart for the
@@ -172,7 +164,7 @@ template <typename T> void moving_discs(int threads, const Options& o) {
     placed.push_back({x, y, r});
     lat.add_disc(Disc{x, y, vel(rng), vel(rng), vel(rng) / r, r, false, Motion::Moving});
   }
-  const double mlups = lattice_mlups(lat, o);
+  const auto [mlups, bulk_rate] = paired_mlups(lat, bulk_lattice, o);
   std::string line = common("moving_discs", precision<T>(), threads, n, n, mlups, bulk_rate);
   char extra[128];
   std::snprintf(extra, sizeof extra, ", \"discs\": %d, \"fluid_fraction\": %.3f", count,
@@ -187,7 +179,6 @@ template <typename T> void porous(int threads, const Options& o) {
   LatticeParams p = bulk_params(n, threads);
   p.body_force = {1e-6, 0.0};
   Lattice<T> full(p);
-  const double full_rate = lattice_mlups(full, o);
   Lattice<T> lat(p);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> pos(0.0, n), rad(4.0, 10.0);
@@ -196,7 +187,7 @@ template <typename T> void porous(int threads, const Options& o) {
     for (int m = 0; m < 200; ++m) lat.add_disc(Disc{pos(rng), pos(rng), 0, 0, 0, rad(rng)});
   }
   const double f = double(lat.fluid_nodes()) / (double(n) * n);
-  const double fluid_rate = lattice_mlups(lat, o);
+  const auto [fluid_rate, full_rate] = paired_mlups(lat, full, o);
   // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
   const double cost = f * full_rate / fluid_rate;
   std::string line = common("porous", precision<T>(), threads, n, n, fluid_rate, full_rate);

@@ -2,6 +2,7 @@
 #include "hf/cp/frame_pool.hpp"
 #include "hf/cp/protocol_error.hpp"
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -138,9 +139,9 @@ const std::string& Message::text(const std::string& key) const {
 double Message::number(const std::string& key) const {
   const std::string& s = text(key);
   char* end = nullptr;
-  errno = 0;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || errno == ERANGE)
+  // Only overflow is refused: strtod also flags subnormals, which %.17g writes and must read back.
+  if (s.empty() || *end != '\0' || std::abs(v) == HUGE_VAL)
     throw ProtocolError(label() + ": key '" + key + "' = '" + s + "' is not a number");
   return v;
 }

@@ -41,6 +41,15 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
   const std::string me = hello.role + " participant";
   SolverEndpoint ep(endpoint, hello.role);
   Millis deadline(std::int64_t(kDefaultDeadlineS * 1000));
+  // PROTOCOL.md section 7: greeted -> configured (CONFIG case) -> started (CONFIG steps) -> ready
+  // (STATIC exchanged, windows may run).
+  enum class State { Greeted, Configured, Started, Ready } state = State::Greeted;
+  const char* const state_names[] = {"greeted", "configured", "started", "ready"};
+  auto require = [&](State s, const Message& m) {
+    if (state != s)
+      throw ProtocolError("unexpected " + m.label() + " in state " + state_names[int(state)] +
+                          " (it belongs in state " + state_names[int(s)] + ")");
+  };
   bool started = false;
   // Reports the failure to the orchestrator and closes the output; finish() must not throw here.
   auto fail = [&](const std::string& reason, const std::string& kind, int code) {
@@ -68,20 +77,27 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         Message r = reply_to(MessageType::Config);
         const std::string stage = m.text("stage");
         if (stage == "case") {
+          require(State::Greeted, m);
           if (m.meta.count("solver_deadline"))
             deadline = Millis(std::int64_t(m.number("solver_deadline") * 1000));
           CaseText c{m.text("case"), m.text("case_name"), m.text("run_dir"), {}};
           if (m.meta.count("overrides")) c.overrides = split_lines(m.meta.at("overrides"));
           p.configure(c, r);
+          state = State::Configured;
           r.set("stage", "case");
           ep.send(std::move(r));
         } else if (stage == "steps") {
+          require(State::Configured, m);
           p.set_steps(m.number("dt"), m.integer("steps_per_window"), m.integer("windows"),
                       m.number("t0"));
           started = true;
+          state = State::Started;
           r.set("stage", "steps");
           ep.send(std::move(r));
-          if (p.owns_particles()) ep.send(to_message(p.particles(), "initial"));
+          if (p.owns_particles()) {
+            ep.send(to_message(p.particles(), "initial"));
+            state = State::Ready;
+          }
         } else {
           throw ProtocolError("CONFIG stage '" + stage + "' is neither case nor steps");
         }
@@ -90,10 +106,13 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
       case MessageType::Static:
         if (p.owns_particles())
           throw ProtocolError("unexpected STATIC: this participant owns the particles");
+        require(State::Started, m);
         p.receive_particles(particle_set_from(m));
+        state = State::Ready;
         ep.send(reply_to(MessageType::Static));
         break;
       case MessageType::Step: {
+        require(State::Ready, m);
         const auto t0 = Clock::now();
         Message r = p.step(m);
         r.set("compute_s", std::chrono::duration<double>(Clock::now() - t0).count());
@@ -101,6 +120,7 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         break;
       }
       case MessageType::Output: {
+        require(State::Ready, m);
         Message r = reply_to(MessageType::Output, m.window);
         const std::string grid = p.output(m.window, m.number("t"), m.integer("output_index"));
         if (!grid.empty()) r.set("xdmf", grid);

@@ -293,8 +293,9 @@ DemCase read_dem_case(const CaseFile& c) {
     dc.bonds_made = dc.system->bond_close_pairs(bp, bs.real("gap_tolerance"));
   }
   for (const Section& ws : s.table_array("wall", wall_schema())) {
+    const Wall wall = read_wall(ws);
     try {
-      dc.system->add_wall(read_wall(ws));
+      dc.system->add_wall(wall);
     } catch (const UsageError& e) {
       throw UsageError(ws.where("point") + ": [dem.wall] " + e.what());
     }

@@ -17,9 +17,6 @@ DemOutput::DemOutput(const std::string& run_dir, const std::string& case_text)
   f.close();
   series_ = std::fopen((run_dir + "/dem_series.csv").c_str(), "w");
   if (!series_) throw RunError(run_dir + "/dem_series.csv: cannot create");
-  std::fprintf(
-      series_,
-      "time,step,kinetic,rotational,bond,contact,dissipated,released,external_work,broken_bonds");
 }
 
 DemOutput::~DemOutput() {
@@ -34,6 +31,9 @@ void DemOutput::close() {
 void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
   if (!series_ || sys.step_count() == last_series_step_) return;
   if (last_series_step_ < 0) {
+    // The header waits for the first row: only then are the walls and grips known.
+    std::fprintf(series_, "time,step,kinetic,rotational,bond,contact,dissipated,released,"
+                          "external_work,broken_bonds");
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       std::fprintf(series_, ",wall%zu_shift_x,wall%zu_shift_y,wall%zu_stress", w, w, w);
     for (std::size_t g = 0; g < grips.size(); ++g)

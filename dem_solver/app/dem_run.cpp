@@ -21,20 +21,18 @@ void apply_external(System& sys, const std::array<double, 2>& g, const std::vect
   }
 }
 
-// The fluid's instantaneous drag about the velocities the LBM used (the present ones): the force
-// acting is F - D (v - v0), so F + D v0 is held and -D v integrated implicitly.
-void apply_drag(System& sys, const cp::Forces& f) {
+// The fluid's instantaneous drag about the velocities the LBM used (`v0`, the state at the start
+// of the window the forces come from): the force acting is F - D (v - v0), so F + D v0 is held
+// and -D v integrated implicitly.
+void apply_drag(System& sys, const cp::Forces& f, const WindowStart& v0) {
   Particles& p = sys.particles();
-  std::fill(p.drag.begin(), p.drag.end(), 0.0);
-  std::fill(p.drag_rotation.begin(), p.drag_rotation.end(), 0.0);
-  if (f.drag.empty()) return;
   for (std::size_t k = 0; k < f.size(); ++k) {
     const std::uint32_t i = f.index[k];
     const double d = f.drag[2 * k], dr = f.drag[2 * k + 1];
     p.drag[i] = d, p.drag_rotation[i] = dr;
-    p.fx_fluid[i] += d * p.vx[i];
-    p.fy_fluid[i] += d * p.vy[i];
-    p.tq_fluid[i] += dr * p.omega[i];
+    p.fx_fluid[i] += d * v0.vx[i];
+    p.fy_fluid[i] += d * v0.vy[i];
+    p.tq_fluid[i] += dr * v0.omega[i];
   }
 }
 
@@ -102,12 +100,15 @@ void DemParticipant::configure(const cp::CaseText& text, cp::Message& reply) {
   reply.set("derived.safety_factor", sys.params().safety_factor);
   if (case_.bond_tensile_strength > 0)
     reply.set("derived.breakdown_pressure", case_.bond_tensile_strength);
-  std::filesystem::create_directories(text.run_dir);
-  out_ = std::make_unique<DemOutput>(text.run_dir, c.text());
+  run_dir_ = text.run_dir;
+  case_text_ = c.text();
 }
 
 void DemParticipant::set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) {
   case_.system->set_time_step(dt);
+  // The output is created only when the run really starts: a --check must not wipe a run.
+  std::filesystem::create_directories(run_dir_);
+  out_ = std::make_unique<DemOutput>(run_dir_, case_text_);
   steps_per_window_ = steps_per_window;
   const std::size_t n = case_.system->particles().size();
   fluid_fx_.assign(n, 0), fluid_fy_.assign(n, 0), fluid_tq_.assign(n, 0);
@@ -142,13 +143,25 @@ cp::Message DemParticipant::step(const cp::Message& m) {
     fluid_fx_[i] = forces_.force[2 * k], fluid_fy_[i] = forces_.force[2 * k + 1];
     fluid_tq_[i] = forces_.torque[k];
   }
+  // Velocities at the start of each of the last two windows: the parallel scheme's forces are one
+  // window old.
+  Particles& p = sys.particles();
+  WindowStart& start = starts_[m.window % 2];
+  start.vx = p.vx, start.vy = p.vy, start.omega = p.omega;
   apply_external(sys, case_.gravity, fluid_fx_, fluid_fy_, fluid_tq_);
-  apply_drag(sys, forces_);
+  std::fill(p.drag.begin(), p.drag.end(), 0.0);
+  std::fill(p.drag_rotation.begin(), p.drag_rotation.end(), 0.0);
+  if (!forces_.drag.empty()) {
+    const std::int64_t w = m.integer("forces_window");
+    if (w != std::int64_t(m.window) && w + 1 != std::int64_t(m.window))
+      throw cp::ProtocolError("STEP: forces of window " + std::to_string(w) + " for window " +
+                              std::to_string(m.window) + " (only this one or the one before)");
+    apply_drag(sys, forces_, starts_[w % 2]);
+  }
   const std::int64_t before = sys.step_count();
   sys.step(steps_per_window_);
   if (sys.step_count() / case_.series_every != before / case_.series_every)
     out_->series(sys, case_.grips);
-  const Particles& p = sys.particles();
   double kinetic = 0;
   kin_.index.resize(n);
   kin_.x.resize(2 * n), kin_.v.resize(2 * n), kin_.omega.resize(n);

@@ -15,6 +15,11 @@ void print_derived(const DemCase& dc, std::ostream& out);
 // Standalone: steps to [dem] end_time with output at the [output] interval. Returns the exit code.
 int run_standalone(const CaseFile& c, bool check_only);
 
+// Particle velocities at the start of a coupling window.
+struct WindowStart {
+  std::vector<double> vx, vy, omega;
+};
+
 class DemParticipant : public cp::Participant {
 public:
   void configure(const cp::CaseText& text, cp::Message& reply) override;
@@ -29,9 +34,11 @@ public:
 private:
   DemCase case_;
   std::unique_ptr<DemOutput> out_;
+  std::string run_dir_, case_text_;
   std::int64_t steps_per_window_ = 0;
   std::vector<double> fluid_fx_, fluid_fy_, fluid_tq_;
   cp::Forces forces_;
+  WindowStart starts_[2];
   cp::Kinematics kin_;
 };
 

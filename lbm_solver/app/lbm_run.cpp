@@ -97,8 +97,8 @@ public:
     reply.set("derived.pressure_limit", u.pressure_to_model(0.1 * d2q9::cs2 * case_.params.rho0));
     reply.set("derived.lattice",
               std::to_string(case_.params.nx) + "x" + std::to_string(case_.params.ny));
-    std::filesystem::create_directories(text.run_dir);
-    out_ = std::make_unique<LbmOutput>(text.run_dir, c.text(), case_);
+    run_dir_ = text.run_dir;
+    case_text_ = c.text();
     lat_ = build_lattice<T>(case_);
   }
 
@@ -107,6 +107,9 @@ public:
       throw UsageError("the orchestrator imposes an LBM step of " + std::to_string(dt) +
                        " but the lattice's is " + std::to_string(case_.units->dt()) +
                        " (fixed by dx, tau and nu)");
+    // The output is created only when the run really starts: a --check must not wipe a run.
+    std::filesystem::create_directories(run_dir_);
+    out_ = std::make_unique<LbmOutput>(run_dir_, case_text_, case_);
     steps_per_window_ = steps_per_window;
   }
 
@@ -185,6 +188,7 @@ private:
   LbmCase case_;
   std::unique_ptr<Lattice<T>> lat_;
   std::unique_ptr<LbmOutput> out_;
+  std::string run_dir_, case_text_;
   std::int64_t steps_per_window_ = 1;
   int first_particle_ = 0;
   std::vector<double> radius_;

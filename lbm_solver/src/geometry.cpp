@@ -148,7 +148,9 @@ void axis_cells(double lo, double hi, int n, bool periodic, int cell, std::vecto
 
 template <typename T> void Lattice<T>::build_bins(double margin) {
   const int cx = (nx_ + bin_size - 1) / bin_size, cy = (ny_ + bin_size - 1) / bin_size;
-  bins_.assign(static_cast<std::size_t>(cx) * cy, {});
+  const std::size_t cells = static_cast<std::size_t>(cx) * cy;
+  if (bins_.size() != cells) bins_.resize(cells);
+  for (std::vector<int>& bin : bins_) bin.clear(); // keep the capacity from step to step
   inverse_discs_.clear();
   std::vector<int> xs, ys;
   for (int m = 0; m < disc_count(); ++m) {

@@ -197,6 +197,9 @@ void Lattice<T>::set_node_equilibrium(int i, int j, double rho, double ux, doubl
 }
 
 template <typename T> void Lattice<T>::step(int n) {
+  // The arrays hold post-collision populations. Boundaries first write the slots that fluid
+  // nodes will pull from solid and ghost nodes (curved links, mask links, periodic copies, sides);
+  // then one fused pull-stream-collide pass over the fluid runs; then the source term.
   for (int s = 0; s < n; ++s) {
     move_discs();
     refresh_geometry();

@@ -1,4 +1,5 @@
 #include "coupled_run.hpp"
+#include "console.hpp"
 #include "hf/command_line.hpp"
 #include "hf/cp/endpoint.hpp"
 #include "hf/cp/protocol_error.hpp"
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace hf::orch {
 namespace {
@@ -58,6 +60,10 @@ private:
   void finish(const std::string& reason);
   void abort(const std::string& reason);
   Message expect(const std::string& role, MessageType type, double deadline_s, bool reply = false);
+  Message check_message(const std::string& role, Message m, MessageType type, bool reply);
+  void accept_result(const std::string& role, const Message& m, std::int64_t k);
+  [[noreturn]] void refuse(const std::string& role, const std::string& what);
+  Millis deadline_millis(double seconds) const;
   void check_children();
   double window_time(std::int64_t windows_done) const;
   std::string where() const;
@@ -79,6 +85,8 @@ private:
   std::int64_t outputs_ = 0;
   std::unique_ptr<SeriesFile> series_;
   std::string status_ = "running";
+  std::string failed_role_;        // the solver that ended the run, not to be waited for again
+  std::int64_t steps_[2] = {0, 0}; // LBM and DEM steps reported by the last RESULT
 };
 
 std::string CoupledRun::where() const {
@@ -86,7 +94,24 @@ std::string CoupledRun::where() const {
 }
 
 void CoupledRun::check_children() {
-  for (auto& [role, p] : children_) p->check_alive();
+  for (auto& [role, p] : children_) {
+    try {
+      p->check_alive();
+    } catch (const RunError&) {
+      failed_role_ = role;
+      throw;
+    }
+  }
+}
+
+// Tells `role` what was wrong with its message (PROTOCOL.md section 9) and ends the run.
+void CoupledRun::refuse(const std::string& role, const std::string& what) {
+  failed_role_ = role;
+  try {
+    endpoint_->send(role, cp::make_error(what), Millis(1000));
+  } catch (const cp::ProtocolError&) {
+  }
+  throw RunError("solver '" + role + "' " + what + " " + where());
 }
 
 // The next message from `role`, which must be `type`; ERROR and anything else end the run.
@@ -96,14 +121,22 @@ Message CoupledRun::expect(const std::string& role, MessageType type, double dea
   try {
     m = endpoint_->receive_from(role, millis(deadline_s), [this] { check_children(); });
   } catch (const cp::TimeoutError& e) {
+    failed_role_ = role;
     throw RunError(std::string(e.what()) + " " + where() +
                    " (hung? raise [coupling] step_deadline if it is only slow)");
   } catch (const cp::VersionError&) {
     throw;
   } catch (const cp::ProtocolError& e) {
+    failed_role_ = role;
     throw RunError(std::string(e.what()) + " " + where());
   }
+  return check_message(role, std::move(m), type, reply);
+}
+
+Message CoupledRun::check_message(const std::string& role, Message m, MessageType type,
+                                  bool reply) {
   if (m.type == MessageType::Error) {
+    failed_role_ = role;
     const auto it = m.meta.find("reason");
     const std::string text = "solver '" + role + "' reported an error " + where() + ": " +
                              (it == m.meta.end() ? "(no reason given)" : it->second);
@@ -111,13 +144,43 @@ Message CoupledRun::expect(const std::string& role, MessageType type, double dea
     if (m.meta.count("kind") && m.meta.at("kind") == "usage") throw UsageError(text);
     throw RunError(text);
   }
-  if (m.type != type || m.is_reply() != reply) {
-    const std::string want = cp::type_name(std::uint16_t(type)) + (reply ? "|REPLY" : "");
-    endpoint_->send(role, cp::make_error("unexpected " + m.label() + ", expected " + want));
-    throw RunError("solver '" + role + "' sent " + m.label() + " " + where() + ", expected " +
-                   want);
-  }
+  if (m.type != type || m.is_reply() != reply)
+    refuse(role, "sent " + m.label() + ", expected " + cp::type_name(std::uint16_t(type)) +
+                     (reply ? "|REPLY" : ""));
   return m;
+}
+
+// The RESULT of window k: the window it answers, the solver's own step count (which the
+// sub-cycling fixes exactly), and arrays of the right shape for the particle set.
+void CoupledRun::accept_result(const std::string& role, const Message& m, std::int64_t k) {
+  if (m.window != std::uint64_t(k))
+    refuse(role, "answered with the RESULT of window " + std::to_string(m.window));
+  const bool lbm = role == "lbm";
+  const std::int64_t expected = (k + 1) * (lbm ? sub_.lbm_steps : sub_.dem_steps);
+  const std::size_t n = kinematics_.index.size();
+  try {
+    const std::int64_t steps = m.integer("steps");
+    if (steps != expected)
+      refuse(role, "reports " + std::to_string(steps) + " steps after window " + std::to_string(k) +
+                       "; the sub-cycling gives " + std::to_string(expected));
+    steps_[lbm ? 0 : 1] = steps;
+    if (lbm) {
+      cp::forces_from(m, forces_);
+      for (std::uint32_t i : forces_.index)
+        if (i >= n)
+          refuse(role,
+                 "sent forces for particle " + std::to_string(i) + " of " + std::to_string(n));
+      health_.update_lbm(m);
+    } else {
+      cp::kinematics_from(m, kinematics_);
+      if (kinematics_.size() != n)
+        refuse(role, "sent the state of " + std::to_string(kinematics_.size()) + " particles of " +
+                         std::to_string(n));
+      health_.update_dem(m);
+    }
+  } catch (const cp::ProtocolError& e) {
+    refuse(role, std::string("sent a bad RESULT: ") + e.what());
+  }
 }
 
 void CoupledRun::start() {
@@ -129,10 +192,10 @@ void CoupledRun::start() {
     bind = "ipc:///tmp/hydrofrac-" + std::to_string(::getpid()) + ".sock";
   }
   endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);
-  std::cout << "orchestrator: coupling endpoint " << endpoint_->endpoint() << "\n";
+  print_lines(std::cout, "orchestrator: coupling endpoint " + endpoint_->endpoint());
   if (opt_.attach) {
-    std::cout << "orchestrator: waiting for solvers: start each with --connect "
-              << endpoint_->endpoint() << "\n";
+    print_lines(std::cout, "orchestrator: waiting for solvers: start each with --connect " +
+                               endpoint_->endpoint());
     return;
   }
   for (const std::string role : kRoles) {
@@ -165,9 +228,17 @@ void CoupledRun::handshake() {
                       cp::make_error("unexpected " + r.message.label() + " during the handshake"));
       throw RunError("solver '" + r.role + "' sent " + r.message.label() + " instead of HELLO");
     }
-    const cp::Hello h = cp::hello_from(r.message);
-    std::cout << "orchestrator: " << r.role << " is " << h.name << " " << h.version << " (protocol "
-              << r.message.major << "." << r.message.minor << ")\n";
+    cp::Hello h;
+    try {
+      h = cp::hello_from(r.message);
+    } catch (const cp::ProtocolError& e) {
+      refuse(r.role, std::string("sent a bad HELLO: ") + e.what());
+    }
+    if (h.role != r.role)
+      refuse(r.role, "connected as '" + r.role + "' but says it is '" + h.role + "' in HELLO");
+    print_lines(std::cout, "orchestrator: " + r.role + " is " + h.name + " " + h.version +
+                               " (protocol " + std::to_string(r.message.major) + "." +
+                               std::to_string(r.message.minor) + ")");
     Message reply = cp::make_message(MessageType::Hello, true);
     reply.set("name", "orchestrator");
     reply.set("version", version_text());
@@ -184,7 +255,7 @@ void CoupledRun::configure() {
     std::string overrides;
     for (const auto& o : case_.overrides()) overrides += o + "\n";
     if (!overrides.empty()) m.set("overrides", overrides);
-    m.set("case_name", case_.name());
+    m.set("case_name", std::filesystem::absolute(case_.name()).lexically_normal().string());
     m.set("run_dir", cfg_.run_dir);
     // In the serial scheme a solver waits while the other computes a window.
     m.set("solver_deadline", 2 * cfg_.step_deadline_s + 10);
@@ -201,7 +272,9 @@ void CoupledRun::configure() {
       dt_dem_stable_ = r.number("dt_stable");
   }
   sub_ = subcycle(dt_lbm, cfg_.lbm_steps_per_window, dt_dem_stable_, cfg_.end_time);
-  print_derived(std::cout, derived_, sub_, dt_dem_stable_, cfg_);
+  std::ostringstream derived;
+  print_derived(derived, derived_, sub_, dt_dem_stable_, cfg_);
+  print_lines(std::cout, derived.str());
   if (opt_.check) return;
   for (const std::string role : kRoles) {
     Message m = cp::make_message(MessageType::Config);
@@ -226,7 +299,7 @@ void CoupledRun::exchange_static() {
   kinematics_.omega = set.omega;
   endpoint_->send("lbm", std::move(s));
   expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);
-  std::cout << "orchestrator: " << set.size() << " particles\n";
+  print_lines(std::cout, "orchestrator: " + std::to_string(set.size()) + " particles");
 }
 
 double CoupledRun::window_time(std::int64_t windows_done) const {
@@ -241,17 +314,16 @@ void CoupledRun::window_serial(std::int64_t k) {
   endpoint_->send("lbm", std::move(step));
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
-  cp::forces_from(lr, forces_);
-  health_.update_lbm(lr);
+  accept_result("lbm", lr, k);
 
   t0 = Clock::now();
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
+  dstep.set("forces_window", k);
   endpoint_->send("dem", std::move(dstep));
   Message dr = expect("dem", MessageType::Result, cfg_.step_deadline_s);
   const double ex_d = seconds_since(t0);
-  cp::kinematics_from(dr, kinematics_);
-  health_.update_dem(dr);
+  accept_result("dem", dr, k);
   timings_.add_window(ex_l, health_.lbm_compute_s, ex_d, health_.dem_compute_s, false);
 }
 
@@ -264,28 +336,27 @@ void CoupledRun::window_parallel(std::int64_t k) {
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
+  if (k > 0) dstep.set("forces_window", k - 1);
   endpoint_->send("dem", std::move(dstep));
   double ex[2] = {0, 0};
   Message results[2];
+  // Whichever answers first; its arrival time is its exchange time.
   for (int got = 0; got < 2; ++got) {
-    cp::Received r = endpoint_->receive(millis(cfg_.step_deadline_s), [this] { check_children(); });
-    const int i = r.role == "lbm" ? 0 : 1;
-    if (r.message.type == MessageType::Error)
-      throw RunError("solver '" + r.role + "' reported an error " + where() + ": " +
-                     r.message.meta["reason"]);
-    if (r.message.type != MessageType::Result || ex[i] > 0) {
-      endpoint_->send(r.role,
-                      cp::make_error("unexpected " + r.message.label() + ", expected RESULT"));
-      throw RunError("solver '" + r.role + "' sent " + r.message.label() + " " + where() +
-                     ", expected RESULT");
+    cp::Received r;
+    try {
+      r = endpoint_->receive(millis(cfg_.step_deadline_s), [this] { check_children(); });
+    } catch (const cp::TimeoutError& e) {
+      failed_role_ = ex[0] > 0 ? "dem" : "lbm";
+      throw RunError(std::string(e.what()) + " " + where() + " (waiting for the " + failed_role_ +
+                     "; raise [coupling] step_deadline if it is only slow)");
     }
+    const int i = r.role == "lbm" ? 0 : 1;
+    if (ex[i] > 0) refuse(r.role, "sent a second message in one window");
+    results[i] = check_message(r.role, std::move(r.message), MessageType::Result, false);
     ex[i] = seconds_since(t0);
-    results[i] = std::move(r.message);
   }
-  cp::forces_from(results[0], forces_);
-  health_.update_lbm(results[0]);
-  cp::kinematics_from(results[1], kinematics_);
-  health_.update_dem(results[1]);
+  accept_result("lbm", results[0], k);
+  accept_result("dem", results[1], k);
   timings_.add_window(ex[0], health_.lbm_compute_s, ex[1], health_.dem_compute_s, true);
 }
 
@@ -332,7 +403,8 @@ void CoupledRun::run_windows() {
     const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
                      std::floor(window_time(k) / interval + 1e-9);
     if (interrupted) {
-      std::cout << "orchestrator: interrupted after window " << k << "; writing a final output\n";
+      print_lines(std::cout, "orchestrator: interrupted after window " + std::to_string(k) +
+                                 "; writing a final output");
       output(k + 1);
       status_ = "interrupted";
       return;
@@ -352,7 +424,13 @@ void CoupledRun::finish(const std::string& reason) {
   }
   for (const std::string role : kRoles)
     expect(role, MessageType::Finish, cfg_.step_deadline_s, true);
-  for (auto& [role, p] : children_) p->wait_or_kill(10.0);
+  for (auto& [role, p] : children_) {
+    const std::string how = p->wait_or_kill(10.0);
+    if (how != describe_status(0)) {
+      failed_role_ = role;
+      throw RunError("solver '" + role + "' " + how + " after FINISH");
+    }
+  }
 }
 
 // Tells every solver still there to finish (so it closes its output), waits a little, then kills.
@@ -360,6 +438,7 @@ void CoupledRun::abort(const std::string& reason) {
   if (!endpoint_) return;
   std::vector<std::string> told;
   for (const std::string role : kRoles) {
+    if (role == failed_role_) continue;
     auto it = children_.find(role);
     if (it != children_.end()) {
       try {
@@ -380,9 +459,14 @@ void CoupledRun::abort(const std::string& reason) {
   for (const auto& role : told) {
     const double left = 5.0 - seconds_since(t0);
     if (left <= 0) break;
+    // Only this solver's death may cut the wait short.
+    auto alive = [&] {
+      auto it = children_.find(role);
+      if (it != children_.end()) it->second->check_alive();
+    };
     try {
       for (;;) {
-        Message m = endpoint_->receive_from(role, millis(left));
+        Message m = endpoint_->receive_from(role, millis(left), alive);
         if (m.type == MessageType::Finish) break;
       }
     } catch (const std::exception&) {
@@ -407,17 +491,17 @@ int CoupledRun::run() {
     run_windows();
     finish(status_ == "done" ? "done" : "interrupted");
   } catch (const cp::VersionError& e) {
-    std::cerr << "orchestrator: error: " << e.what() << "\n";
+    print_lines(std::cerr, std::string("orchestrator: error: ") + e.what());
     status_ = "failed: " + std::string(e.what());
     abort("abort");
     code = 2;
   } catch (const UsageError& e) {
-    std::cerr << "orchestrator: error: " << e.what() << "\n";
+    print_lines(std::cerr, std::string("orchestrator: error: ") + e.what());
     status_ = "failed: " + std::string(e.what());
     abort("abort");
     code = 2;
   } catch (const std::exception& e) {
-    std::cerr << "orchestrator: run failed " << where() << ": " << e.what() << "\n";
+    print_lines(std::cerr, "orchestrator: run failed " + where() + ": " + e.what());
     status_ = "failed: " + std::string(e.what());
     abort("abort");
     code = 1;
@@ -425,10 +509,13 @@ int CoupledRun::run() {
   std::signal(SIGINT, previous);
   timings_.total_s = seconds_since(t0);
   if (!opt_.check && window_ >= 0) {
-    timings_.print(std::cout);
+    std::ostringstream table;
+    timings_.print(table);
+    print_lines(std::cout, table.str());
     write_run_json(cfg_.run_dir + "/run.json", case_.name(), cfg_, sub_, dt_dem_stable_, derived_,
                    timings_, health_,
-                   window_ + (status_ == "done" || status_ == "interrupted" ? 1 : 0), status_);
+                   window_ + (status_ == "done" || status_ == "interrupted" ? 1 : 0), steps_[0],
+                   steps_[1], status_);
   }
   return code;
 }

@@ -24,7 +24,7 @@ Schema coupling_schema() {
           .above(0),
       Param::real("progress_interval", "s", "wall time between progress lines").def("2.0").above(0),
       Param::text("endpoint",
-                  "where the orchestrator binds: empty for ipc:// in the run folder, or "
+                  "where the orchestrator binds: empty for an ipc:// socket in /tmp, or "
                   "tcp://HOST:PORT (needed with --attach)")
           .def("\"\""),
       Param::text("dem_command",

@@ -1,7 +1,9 @@
 #include "progress.hpp"
+#include "console.hpp"
 #include "hf/errors.hpp"
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <string>
 
 namespace hf::orch {
@@ -72,12 +74,14 @@ void Progress::report(std::int64_t done, double t, const Health& h, bool force) 
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? done / elapsed : 0;
   const double left = rate > 0 ? (windows_ - done) / rate : 0;
-  std::printf(
-      "window %lld/%lld  t=%.4g  broken=%lld  p_bore=%.4g  Ma_max=%.3f  %.1f win/s  left %s\n",
+  char line[200];
+  std::snprintf(
+      line, sizeof line,
+      "window %lld/%lld  t=%.4g  broken=%lld  p_bore=%.4g  Ma_max=%.3f  %.1f win/s  left %s",
       static_cast<long long>(done), static_cast<long long>(windows_), t,
       static_cast<long long>(h.broken_bonds), h.borehole_pressure, h.max_mach, rate,
       duration_text(left).c_str());
-  std::fflush(stdout);
+  print_lines(std::cout, line);
 }
 
 } // namespace hf::orch

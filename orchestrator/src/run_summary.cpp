@@ -13,13 +13,19 @@ void Timings::add_window(double ex_l, double c_l, double ex_d, double c_d, bool 
   lbm_compute_s += c_l;
   dem_compute_s += c_d;
   messages_s += std::max(0.0, ex_l - c_l) + std::max(0.0, ex_d - c_d);
-  // Serial: each solver waits while the other works; parallel: the faster one waits for the slower.
-  waiting_s += parallel ? std::abs(ex_l - ex_d) : ex_l + ex_d;
+  if (parallel) {
+    // Both start together: the faster one waits for the slower.
+    (ex_l > ex_d ? dem_waiting_s : lbm_waiting_s) += std::abs(ex_l - ex_d);
+  } else {
+    // Staggered: each waits while the other works.
+    lbm_waiting_s += ex_d;
+    dem_waiting_s += ex_l;
+  }
 }
 
 void Timings::print(std::ostream& out) const {
   char line[128];
-  out << "component          wall s   share of loop\n";
+  out << "component          wall s   share of the window loop\n";
   auto row = [&](const char* name, double s) {
     std::snprintf(line, sizeof line, "%-16s %9.3f   %5.1f %%\n", name, s,
                   loop_s > 0 ? 100 * s / loop_s : 0.0);
@@ -28,11 +34,12 @@ void Timings::print(std::ostream& out) const {
   row("DEM compute", dem_compute_s);
   row("LBM compute", lbm_compute_s);
   row("messages", messages_s);
-  row("waiting", waiting_s);
+  row("DEM waiting", dem_waiting_s);
+  row("LBM waiting", lbm_waiting_s);
   row("output", output_s);
   row("window loop", loop_s);
   std::snprintf(line, sizeof line, "%-16s %9.3f\n", "total", total_s);
-  out << line;
+  out << line << "(each solver's compute, messages and waiting add up to the loop)\n";
 }
 
 namespace {
@@ -101,11 +108,13 @@ void print_derived(std::ostream& out, const std::map<std::string, std::string>& 
 void write_run_json(const std::string& path, const std::string& case_name,
                     const CouplingConfig& cfg, const Subcycling& sub, double dt_dem_stable,
                     const std::map<std::string, std::string>& derived, const Timings& t,
-                    const Health& h, std::int64_t windows_done, const std::string& status) {
+                    const Health& h, std::int64_t windows_done, std::int64_t lbm_steps,
+                    std::int64_t dem_steps, const std::string& status) {
   std::ostringstream o;
   o << "{\n  \"case\": " << json_string(case_name) << ",\n  \"status\": " << json_string(status)
     << ",\n  \"scheme\": " << json_string(cfg.scheme == Scheme::Serial ? "serial" : "parallel")
     << ",\n  \"windows\": " << sub.windows << ",\n  \"windows_done\": " << windows_done
+    << ",\n  \"lbm_steps\": " << lbm_steps << ",\n  \"dem_steps\": " << dem_steps
     << ",\n  \"subcycling\": {\"dt_window\": " << json_number(sub.dt_window)
     << ", \"lbm_steps_per_window\": " << sub.lbm_steps
     << ", \"dt_lbm\": " << json_number(sub.dt_lbm)
@@ -115,8 +124,10 @@ void write_run_json(const std::string& path, const std::string& case_name,
     << "\"dem_compute\": " << json_number(t.dem_compute_s)
     << ", \"lbm_compute\": " << json_number(t.lbm_compute_s)
     << ", \"messages\": " << json_number(t.messages_s)
-    << ", \"waiting\": " << json_number(t.waiting_s) << ", \"output\": " << json_number(t.output_s)
-    << ", \"window_loop\": " << json_number(t.loop_s) << ", \"total\": " << json_number(t.total_s)
+    << ", \"dem_waiting\": " << json_number(t.dem_waiting_s)
+    << ", \"lbm_waiting\": " << json_number(t.lbm_waiting_s)
+    << ", \"output\": " << json_number(t.output_s) << ", \"window_loop\": " << json_number(t.loop_s)
+    << ", \"total\": " << json_number(t.total_s)
     << "},\n  \"last\": {\"broken_bonds\": " << h.broken_bonds
     << ", \"borehole_pressure\": " << json_number(h.borehole_pressure)
     << ", \"max_mach\": " << json_number(h.max_mach)

@@ -9,10 +9,12 @@
 
 namespace hf::orch {
 
+// Each solver's time in the window loop is its compute, its share of the messages and its
+// waiting (idle while the other solver works), which add up to the loop.
 struct Timings {
   double dem_compute_s = 0, lbm_compute_s = 0;
   double messages_s = 0; // exchange wall time not spent computing: encoding, transport, decoding
-  double waiting_s = 0;  // time one solver sat idle while the other worked
+  double dem_waiting_s = 0, lbm_waiting_s = 0;
   double output_s = 0, loop_s = 0, total_s = 0;
   // One window: each solver's exchange wall time (send to result) and its reported compute time.
   void add_window(double exchange_lbm, double compute_lbm, double exchange_dem, double compute_dem,
@@ -27,6 +29,7 @@ void print_derived(std::ostream& out, const std::map<std::string, std::string>& 
 void write_run_json(const std::string& path, const std::string& case_name,
                     const CouplingConfig& cfg, const Subcycling& sub, double dt_dem_stable,
                     const std::map<std::string, std::string>& derived, const Timings& t,
-                    const Health& h, std::int64_t windows_done, const std::string& status);
+                    const Health& h, std::int64_t windows_done, std::int64_t lbm_steps,
+                    std::int64_t dem_steps, const std::string& status);
 
 } // namespace hf::orch

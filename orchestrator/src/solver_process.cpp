@@ -1,4 +1,5 @@
 #include "solver_process.hpp"
+#include "console.hpp"
 #include "hf/errors.hpp"
 #include <cerrno>
 #include <chrono>
@@ -7,15 +8,12 @@
 #include <cstring>
 #include <fcntl.h>
 #include <iostream>
-#include <mutex>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace hf::orch {
 namespace {
-
-std::mutex output_mutex;
 
 // Copies lines from `fd` to `out`, each prefixed with "[role] ", until the pipe closes.
 void forward(int fd, std::string prefix, std::ostream& out) {
@@ -28,16 +26,12 @@ void forward(int fd, std::string prefix, std::ostream& out) {
     for (ssize_t i = 0; i < n; ++i) {
       line += buf[i];
       if (buf[i] == '\n') {
-        std::lock_guard<std::mutex> lock(output_mutex);
-        out << prefix << line << std::flush;
+        print_lines(out, prefix + line);
         line.clear();
       }
     }
   }
-  if (!line.empty()) {
-    std::lock_guard<std::mutex> lock(output_mutex);
-    out << prefix << line << "\n" << std::flush;
-  }
+  if (!line.empty()) print_lines(out, prefix + line);
   ::close(fd);
 }
 
@@ -117,7 +111,8 @@ std::string SolverProcess::wait_or_kill(double seconds) {
       break;
     }
     if (Clock::now() > deadline) {
-      ::kill(pid_, SIGKILL);
+      // The whole process group: a solver started through a shell or launcher dies with it.
+      ::kill(-pid_, SIGKILL);
       ::waitpid(pid_, &status_, 0);
       ended_ = true;
       return "killed after not ending within " + std::to_string(int(seconds)) + " s";

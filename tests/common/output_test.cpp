@@ -56,11 +56,12 @@ TEST(H5File, CannotCreateInAMissingFolderIsARunError) {
 
 TEST(Xdmf, LatticeIsAOneLayer3DCoRectMeshAndTheFileIsReplacedWhole) {
   const std::string g = lattice_grid(
-      "lbm_00000010", 40, 20, 0.001, 0.0005, 0.0005,
+      "lbm_00000010", 40, 20, 0.001, 0.0005, 0.0025,
       {{"rho", "lbm.h5:/fields/00000010/rho"}, {"u", "lbm.h5:/fields/00000010/u", 3}}, 0.01);
   EXPECT_NE(g.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"1 20 40\""), std::string::npos);
   EXPECT_NE(g.find("Dimensions=\"1 20 40 3\""), std::string::npos);
-  EXPECT_NE(g.find(">-0.0005 0.0005 0.0005<"), std::string::npos);
+  // Origin is z y x: the lattice at z = -dx/2, then y0, then x0.
+  EXPECT_NE(g.find(">-0.0005 0.0025 0.0005<"), std::string::npos);
   const std::string p = points_grid("particles", 30, "dem.h5:/x", "dem.h5:/conn", {}, NAN);
   EXPECT_NE(p.find("NumberOfElements=\"30\" NodesPerElement=\"1\""), std::string::npos);
   const std::string path = temp_path("a.xmf");

@@ -3,6 +3,7 @@ is told to take, and misbehaves on request.
 
     scripted_solver.py --role dem|lbm [--dt DT] [--particles N] [--counts FILE]
                        [--fail-at WINDOW --mode crash|hang|error] [--major M] [--sleep S]
+                       [--steps-off N] [--window-off N]
                        --connect ENDPOINT
 """
 import argparse
@@ -49,15 +50,16 @@ class Scripted(hfcp.Participant):
         time.sleep(self.args.sleep)
         self.steps += self.per_window
         self.windows += 1
-        n = msg.item_count
-        index = msg.array("index", np.uint32, 1)
         if self.role == "lbm":
-            arrays = {"index": index, "force": np.zeros((n, 2)), "torque": np.zeros(n)}
-        else:
-            arrays = {"index": index, "x": np.zeros((n, 2)), "v": np.zeros((n, 2)),
-                      "omega": np.zeros(n)}
-        return hfcp.Message(hfcp.RESULT, window=msg.window, arrays=arrays,
-                            meta={"steps": str(self.steps)})
+            n = msg.item_count
+            arrays = {"index": msg.array("index", np.uint32, 1), "force": np.zeros((n, 2)),
+                      "torque": np.zeros(n)}
+        else:  # the DEM answers with every particle, whatever forces it got
+            n = self.args.particles
+            arrays = {"index": np.arange(n, dtype=np.uint32), "x": np.zeros((n, 2)),
+                      "v": np.zeros((n, 2)), "omega": np.zeros(n)}
+        return hfcp.Message(hfcp.RESULT, window=msg.window + self.args.window_off, arrays=arrays,
+                            meta={"steps": str(self.steps + self.args.steps_off)})
 
     def finish(self, reason):
         if self.args.counts:
@@ -76,6 +78,8 @@ def main():
     ap.add_argument("--mode", choices=["crash", "hang", "error"])
     ap.add_argument("--major", type=int, default=hfcp.MAJOR)
     ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
+    ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
+    ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--connect", required=True)
     args = ap.parse_args()
     if args.major != hfcp.MAJOR:

@@ -142,6 +142,19 @@ class DriveSolvers(unittest.TestCase):
         self.assertIn("3DCoRectMesh", out.text("xdmf"))
         self.finish(proc, "lbm")
 
+    def test_a_message_out_of_order_is_answered_with_an_error(self):
+        for name, role in (("dem_solver", "dem"), ("lbm_solver", "lbm")):
+            proc = self.start(name)
+            r = self.router
+            got, hello = r.receive()
+            r.send(role, hfcp.Message(hfcp.HELLO, reply=True, meta={"name": "test", "version": "1"}))
+            r.send(role, hfcp.Message(hfcp.STEP, window=0, arrays={
+                "index": np.zeros(1, dtype=np.uint32), "force": np.zeros((1, 2)), "torque": np.zeros(1)}))
+            _, err = r.receive()
+            self.assertEqual(err.type, hfcp.ERROR)
+            self.assertIn("unexpected STEP in state greeted", err.text("reason"))
+            self.assertEqual(proc.wait(timeout=10), 1)
+
     def test_a_bad_case_is_answered_with_an_error_of_kind_usage(self):
         proc = self.start("lbm_solver")
         r = self.router

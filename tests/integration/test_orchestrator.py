@@ -55,6 +55,7 @@ class Counts(unittest.TestCase):
             self.assertEqual(dem["dt"] * 7, 2e-3)
             summary = load(d, "run", "run.json")
             self.assertEqual(summary["status"], "done")
+            self.assertEqual((summary["dem_steps"], summary["lbm_steps"]), (350, 100))
             self.assertEqual(summary["subcycling"]["dem_steps_per_window"], 7)
             self.assertTrue(os.path.exists(os.path.join(d, "run", "run.xmf")))
 
@@ -106,6 +107,24 @@ class Faults(unittest.TestCase):
             self.assertEqual(p.returncode, 1)
             self.assertIn("solver 'dem' reported an error in window 3", p.stderr)
             self.assertIn("scripted failure in window 3", p.stderr)
+
+    def test_a_wrong_step_count_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, dem="--steps-off 1"))
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("solver 'dem' reports 8 steps after window 0; the sub-cycling gives 7", p.stderr)
+
+    def test_a_result_for_another_window_is_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, lbm="--window-off 7", coupling='scheme = "parallel"'))
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("solver 'lbm' answered with the RESULT of window 7 in window 0", p.stderr)
+
+    def test_an_error_costs_no_wait_on_the_failed_solver(self):
+        with tempfile.TemporaryDirectory() as d:
+            p, wall = run(write_case(d, dem="--fail-at 3 --mode error"))
+            self.assertEqual(p.returncode, 1)
+            self.assertLess(wall, 4.0)
 
     def test_version_mismatch_exits_2_before_any_step(self):
         with tempfile.TemporaryDirectory() as d:

@@ -12,6 +12,7 @@ using hf::lbm::BoundaryKind;
 using hf::lbm::Collision;
 using hf::lbm::Lattice;
 using hf::lbm::LatticeParams;
+using hf::lbm::Profile;
 using hf::lbm::Side;
 using hf::lbm::SideBoundary;
 
@@ -109,6 +110,41 @@ TEST(Couette, ExactToRoundOff) {
   std::printf("Couette L2 error BGK %.3e, TRT %.3e\n", bgk, trt);
   EXPECT_LT(bgk, 1e-11) << "BGK Couette must be exact to round-off";
   EXPECT_LT(trt, 1e-11) << "TRT Couette must be exact to round-off";
+}
+
+TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
+  // Constant-pressure bottom and top (anti-bounce-back), walls left and right: plane Poiseuille
+  // flow with u_max = (Delta p / L) W^2 / (8 rho nu). Reference: REFERENCES.md, Poiseuille; 1 %
+  // tolerance (the density varies by 0.6 % along the channel). At tau = 0.6 the imposed pressures
+  // sit on the walls (measured gradient 0.05 % above nominal); plain anti-bounce-back shifts them
+  // with the viscosity in a sheared flow (3.5 % at tau = 0.8 for W = 16), a known limitation.
+  LatticeParams p;
+  p.nx = 16;
+  p.ny = 64;
+  p.collision = Collision::Trt;
+  p.tau = 0.6;
+  Lattice<double> lat(p);
+  const double rho_in = 1.003, rho_out = 0.997;
+  lat.set_boundary(Side::Bottom, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, rho_in});
+  lat.set_boundary(Side::Top, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, rho_out});
+  lat.set_boundary(Side::Left, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Right, {BoundaryKind::Wall});
+  lat.step(20000);
+  const double nu = (p.tau - 0.5) / 3.0, w = p.nx;
+  const double gradient = hf::lbm::d2q9::cs2 * (rho_in - rho_out) / p.ny;
+  const int j = p.ny / 2;
+  const double rho = lat.density(p.nx / 2, j);
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < p.nx; ++i) {
+    const double x = i + 0.5;
+    const double exact = gradient / (2.0 * rho * nu) * x * (w - x);
+    const double u = lat.velocity(i, j)[1];
+    num += (u - exact) * (u - exact);
+    den += exact * exact;
+  }
+  const double error = std::sqrt(num / den);
+  std::printf("pressure-driven channel: L2 error of the mid-channel profile %.3e\n", error);
+  EXPECT_LT(error, 0.01) << "parabolic profile within 1 % (L2)";
 }
 
 } // namespace

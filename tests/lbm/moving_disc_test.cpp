@@ -100,4 +100,34 @@ TEST(MovingDisc, FloatBuildRuns) {
   EXPECT_LT(lat.force(k)[0], 0.0) << "drag opposes the motion";
 }
 
+TEST(MovingDisc, MovedExternallyMatchesPrescribedMotion) {
+  // A coupled DEM sets the disc state from outside (update_disc); moving it by v every step that
+  // way must give the same fluid and force as the library's own prescribed motion.
+  LatticeParams p;
+  p.nx = 80;
+  p.ny = 48;
+  p.tau = 0.7;
+  Lattice<double> own(p), driven(p);
+  const Disc start{30.0, 24.0, 0.03, 0.01, 0.002, 6.5, false, Motion::Moving};
+  const int a = own.add_disc(start);
+  Disc d = start;
+  d.motion = Motion::Fixed;
+  const int b = driven.add_disc(d);
+  for (int s = 0; s < 300; ++s) {
+    own.step();
+    d.x += d.vx;
+    d.y += d.vy;
+    driven.update_disc(b, d);
+    driven.step();
+  }
+  const auto fa = own.force(a), fb = driven.force(b);
+  std::printf("prescribed vs external motion: force (%.9e, %.9e) vs (%.9e, %.9e)\n", fa[0], fa[1],
+              fb[0], fb[1]);
+  EXPECT_NEAR(own.disc(a).x, driven.disc(b).x, 1e-9) << "same disc position";
+  EXPECT_NEAR(fa[0], fb[0], 1e-9 * std::abs(fa[0])) << "same mean drag to round-off";
+  EXPECT_NEAR(fa[1], fb[1], 1e-9 * std::abs(fa[0])) << "same mean lift to round-off";
+  EXPECT_NEAR(own.torque(a), driven.torque(b), 1e-9 * std::abs(fa[0]) * 6.5) << "same torque";
+  EXPECT_NEAR(own.density(10, 10), driven.density(10, 10), 1e-12) << "same fluid";
+}
+
 } // namespace

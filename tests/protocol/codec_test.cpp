@@ -179,3 +179,26 @@ TEST(Refused, MalformedMetadata) {
   EXPECT_THROW(decode_meta("k=1\nk=2\n"), ProtocolError);
   EXPECT_EQ(decode_meta("a=1\\nb\\\\\nc=").at("a"), "1\nb\\");
 }
+
+TEST(Metadata, EveryFiniteDoubleSurvivesTheText) {
+  Message m = make_message(MessageType::Result);
+  for (double v :
+       {4.9406564584124654e-324, 1e-310, -2.2250738585072014e-308, 1.7976931348623157e308, 0.1}) {
+    m.set("v", v);
+    EXPECT_EQ(m.number("v"), v);
+  }
+  m.set("v", std::string("1e999"));
+  EXPECT_THROW(m.number("v"), ProtocolError);
+}
+
+TEST(Codec, ALongerHeaderFromALaterMinorIsAccepted) {
+  auto frames = encode(full_message(MessageType::Step, false));
+  std::vector<unsigned char> longer(64, 0);
+  std::memcpy(longer.data(), frames[0].data(), kHeaderSize);
+  const std::uint32_t size = 64;
+  std::memcpy(longer.data() + 12, &size, 4);
+  frames[0] = zmq::message_t(longer.data(), longer.size());
+  const Message m = decode(frames, "solver 'lbm'");
+  EXPECT_EQ(m.item_count, 7u);
+  EXPECT_TRUE(same_bits(m.array<double>("x", 2), pattern(7, 2, 3, 1)));
+}

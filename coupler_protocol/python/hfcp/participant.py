@@ -79,6 +79,13 @@ def run_participant(p, endpoint):
     ep = SolverEndpoint(endpoint, p.role)
     deadline_ms = 120000
     started = False
+    # PROTOCOL.md section 7: greeted -> configured -> started -> ready (windows may run).
+    state = ["greeted"]
+
+    def require(wanted, m):
+        if state[0] != wanted:
+            raise ProtocolError("unexpected %s in state %s (it belongs in state %s)" % (
+                m.label, state[0], wanted))
 
     def fail(reason, kind, code):
         print("%s participant: %s" % (p.role, reason), file=sys.stderr)
@@ -101,30 +108,39 @@ def run_participant(p, endpoint):
                 stage = m.text("stage")
                 meta = {"stage": stage}
                 if stage == "case":
+                    require("greeted", m)
                     if "solver_deadline" in m.meta:
                         deadline_ms = int(float(m.meta["solver_deadline"]) * 1000)
                     overrides = [o for o in m.meta.get("overrides", "").split("\n") if o]
                     p.configure(CaseText(m.text("case"), m.text("case_name"), m.text("run_dir"),
                                          overrides), meta)
+                    state[0] = "configured"
                     ep.send(Message(CONFIG, reply=True, meta=meta))
                 elif stage == "steps":
+                    require("configured", m)
                     p.set_steps(m.number("dt"), int(m.text("steps_per_window")),
                                 int(m.text("windows")), m.number("t0"))
                     started = True
+                    state[0] = "started"
                     ep.send(Message(CONFIG, reply=True, meta=meta))
                     if p.owns_particles:
                         ep.send(Message(STATIC, meta={"reason": "initial"}, arrays=p.particles()))
+                        state[0] = "ready"
                 else:
                     raise ProtocolError("CONFIG stage %r is neither case nor steps" % stage)
             elif m.type == STATIC and not p.owns_particles:
+                require("started", m)
                 p.receive_particles(m)
+                state[0] = "ready"
                 ep.send(Message(STATIC, reply=True))
             elif m.type == STEP:
+                require("ready", m)
                 t0 = time.perf_counter()
                 r = p.step(m)
                 r.meta["compute_s"] = repr(time.perf_counter() - t0)
                 ep.send(r)
             elif m.type == OUTPUT:
+                require("ready", m)
                 grid = p.output(m.window, m.number("t"), int(m.text("output_index")))
                 ep.send(Message(OUTPUT, reply=True, window=m.window,
                                 meta={"xdmf": grid} if grid else {}))

@@ -42,6 +42,13 @@ class RoundTrip(unittest.TestCase):
                     self.assertTrue(same_bits(d.arrays[name], m.arrays[name]), name)
 
 
+    def test_longer_header_of_a_later_minor_is_accepted(self):
+        f = [bytes(x) for x in hfcp.encode(sample(hfcp.STEP))]
+        f[0] = f[0][:12] + struct.pack("<I", 64) + f[0][16:] + bytes(16)
+        d = hfcp.decode(f)
+        self.assertTrue(same_bits(d.arrays["x"], pattern(7, 2, 3, 1)))
+
+
 class Refused(unittest.TestCase):
     def frames(self):
         return [bytes(f) for f in hfcp.encode(sample(hfcp.STEP))]

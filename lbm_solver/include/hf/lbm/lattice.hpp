@@ -35,8 +35,8 @@ public:
   // Geometry and boundaries. All sides start periodic; a side set to Periodic pairs its opposite.
   void set_boundary(Side side, const SideBoundary& boundary);
   const SideBoundary& boundary(Side side) const { return sides_[static_cast<int>(side)]; }
-  void set_solid(int i, int j, bool solid);  // static solid mask (walls, porous matrix)
-  int add_disc(const Disc& disc);            // returns the disc's index
+  void set_solid(int i, int j, bool solid); // static solid mask (walls, porous matrix)
+  int add_disc(const Disc& disc);           // returns the disc's index
   // A new state, e.g. from a coupled DEM at a window start; the nodes it uncovers are refilled
   // (and the overlapped ones re-owned) at the start of the next step.
   void update_disc(int k, const Disc& disc);

@@ -39,7 +39,7 @@ public:
   double force_to_model(double f) const { return f * u_.rho * dx_ * dx_ * dx_ / (dt_ * dt_); }
   double torque_to_model(double t) const { return force_to_model(t) * dx_; }
   double force_to_lattice(double f) const { return f / force_to_model(1.0); }
-  // Lattice pressure c_s^2 rho (rho relative to rho0 = 1) to model pressure, and back.
+  // Lattice pressure to model pressure, and back; pass c_s^2 (rho - rho0) for a gauge pressure.
   double pressure_to_model(double p) const { return p * u_.rho * dx_ * dx_ / (dt_ * dt_); }
   double pressure_to_lattice(double p) const { return p / pressure_to_model(1.0); }
   double mass_to_model(double m) const { return m * u_.rho * dx_ * dx_; }
