@@ -143,12 +143,19 @@ public:
     forces_.index.resize(n);
     forces_.force.resize(2 * n);
     forces_.torque.resize(n);
+    forces_.drag.resize(2 * n);
+    // Drag to model units: force per velocity and torque per angular velocity.
+    const double per_velocity = u.dt() / u.dx(), per_rate = u.dt();
     for (std::size_t i = 0; i < n; ++i) {
-      const auto f = lat_->force(first_particle_ + int(i));
+      const int k = first_particle_ + int(i);
+      const auto f = lat_->force(k);
+      const auto d = lat_->drag(k);
       forces_.index[i] = std::uint32_t(i);
       forces_.force[2 * i] = u.force_to_model(f[0]);
       forces_.force[2 * i + 1] = u.force_to_model(f[1]);
-      forces_.torque[i] = u.torque_to_model(lat_->torque(first_particle_ + int(i)));
+      forces_.torque[i] = u.torque_to_model(lat_->torque(k));
+      forces_.drag[2 * i] = u.force_to_model(d[0]) * per_velocity;
+      forces_.drag[2 * i + 1] = u.torque_to_model(d[1]) * per_rate;
     }
     cp::Message r = cp::to_message(forces_, cp::MessageType::Result, m.window);
     r.set("t", double(lat_->time_step()) * u.dt());

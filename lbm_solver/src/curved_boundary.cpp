@@ -23,6 +23,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     const std::vector<Link>& links = links_[k];
     const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
     double force_x = 0.0, force_y = 0.0, torque = 0.0;
+    double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
     std::int32_t rho_node = -1;
     T rho_w = T(0);
     const std::size_t nl = links.size();
@@ -74,10 +75,22 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       force_x += lfx;
       force_y += lfy;
       torque += double(rx) * lfy - double(ry) * lfx;
+      // The wall term makes the link's force -e_a w_wall 6 w_a rho (e_a . u_w): its derivative in
+      // the disc's velocity and angular velocity (u_w = v + omega x r) is the drag of drag().
+      const double c = double(link.w_wall) * 6.0 * w[a] * rho0;
+      const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
+      dxx += c * ex[a] * ex[a];
+      dxy += c * ex[a] * ey[a];
+      dyy += c * ey[a] * ey[a];
+      dr += c * rxe * rxe;
     }
     fx_sum_[k] += force_x;
     fy_sum_[k] += force_y;
     t_sum_[k] += torque;
+    dxx_sum_[k] += dxx;
+    dxy_sum_[k] += dxy;
+    dyy_sum_[k] += dyy;
+    dr_sum_[k] += dr;
   }
 }
 

@@ -141,6 +141,10 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   fx_sum_.push_back(0.0);
   fy_sum_.push_back(0.0);
   t_sum_.push_back(0.0);
+  dxx_sum_.push_back(0.0);
+  dxy_sum_.push_back(0.0);
+  dyy_sum_.push_back(0.0);
+  dr_sum_.push_back(0.0);
   links_.emplace_back();
   // A new disc paints its whole interior, an inverse disc the whole lattice outside its circle;
   // later moves touch only a band around the surface.
@@ -226,10 +230,21 @@ template <typename T> double Lattice<T>::torque(int k) const {
   return t_sum_[k] / (force_steps_ > 0 ? double(force_steps_) : 1.0);
 }
 
+template <typename T> std::array<double, 2> Lattice<T>::drag(int k) const {
+  const double steps = force_steps_ > 0 ? double(force_steps_) : 1.0;
+  const double a = dxx_sum_[k] / steps, b = dxy_sum_[k] / steps, d = dyy_sum_[k] / steps;
+  const double largest = 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  return {largest, dr_sum_[k] / steps};
+}
+
 template <typename T> void Lattice<T>::reset_forces() {
   std::fill(fx_sum_.begin(), fx_sum_.end(), 0.0);
   std::fill(fy_sum_.begin(), fy_sum_.end(), 0.0);
   std::fill(t_sum_.begin(), t_sum_.end(), 0.0);
+  std::fill(dxx_sum_.begin(), dxx_sum_.end(), 0.0);
+  std::fill(dxy_sum_.begin(), dxy_sum_.end(), 0.0);
+  std::fill(dyy_sum_.begin(), dyy_sum_.end(), 0.0);
+  std::fill(dr_sum_.begin(), dr_sum_.end(), 0.0);
   force_steps_ = 0;
 }
 

@@ -16,3 +16,8 @@ set_tests_properties(executables_usage_output_faults PROPERTIES TIMEOUT 600)
 # dem_solver and lbm_solver driven through a whole protocol run by a bare Python orchestrator side.
 add_test(NAME solvers_driven_from_python
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_from_python.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+
+# cases/borehole_small run whole: the fracture starts at the wall, in tension, grows outward, and fluid follows.
+add_test(NAME borehole_small_fracture
+         COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_borehole.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(borehole_small_fracture PROPERTIES TIMEOUT 900)

@@ -55,6 +55,11 @@ public:
   // Hydrodynamic force and torque on disc k, averaged over the steps since reset_forces().
   std::array<double, 2> force(int k) const;
   double torque(int k) const;
+  // How disc k's force and torque respond at once to its own velocity and angular velocity
+  // through the wall term of the curved boundary: {D_t, D_r} with dF = -D_t du (D_t the largest
+  // eigenvalue of the 2x2 response) and dT = -D_r domega, averaged like the force. A coupled DEM
+  // integrates that drag implicitly (PROTOCOL.md, drag).
+  std::array<double, 2> drag(int k) const;
   void reset_forces();
   std::int64_t force_steps() const { return force_steps_; }
 
@@ -161,6 +166,7 @@ private:
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
+  std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
   std::vector<std::int32_t> changed_; // nodes that changed side in the current geometry update
