@@ -48,6 +48,9 @@ class Scripted(hfcp.Participant):
             if self.args.mode == "error":
                 raise RuntimeError("scripted failure in window %d" % msg.window)
         time.sleep(self.args.sleep)
+        until = time.perf_counter() + self.args.burn
+        while time.perf_counter() < until:  # computing, as a real solver would: one core busy
+            pass
         self.steps += self.per_window
         self.windows += 1
         if self.role == "lbm":
@@ -78,6 +81,7 @@ def main():
     ap.add_argument("--mode", choices=["crash", "hang", "error"])
     ap.add_argument("--major", type=int, default=hfcp.MAJOR)
     ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
+    ap.add_argument("--burn", type=float, default=0.0, help="seconds of busy CPU per window")
     ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
     ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--connect", required=True)

@@ -66,6 +66,20 @@ class Counts(unittest.TestCase):
         self.check_counts("parallel")
 
 
+class Schemes(unittest.TestCase):
+    def test_parallel_finishes_faster_than_serial_for_a_balanced_case(self):
+        walls = {}
+        for scheme in ("serial", "parallel"):
+            with tempfile.TemporaryDirectory() as d:
+                # 50 windows, each solver busy 40 ms per window on its own core.
+                p, _ = run(write_case(d, dem="--burn 0.04", lbm="--burn 0.04",
+                                      coupling='scheme = "%s"' % scheme))
+                self.assertEqual(p.returncode, 0, p.stderr)
+                walls[scheme] = load(d, "run", "run.json")["timings_s"]["window_loop"]
+        print("window loop: serial %.2f s, parallel %.2f s" % (walls["serial"], walls["parallel"]))
+        self.assertLess(walls["parallel"], walls["serial"] / 1.3)
+
+
 class Faults(unittest.TestCase):
     def test_killed_solver_is_named_within_two_seconds(self):
         with tempfile.TemporaryDirectory() as d:
