@@ -165,20 +165,21 @@ class CoupledFaults(unittest.TestCase):
                "--set", "coupling.end_time=400.0", "--set", "output.interval=0.2"] + list(extra)
         return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
-    def pid_of(self, name, d):
+    def pid_of(self, proc, name, d):
+        """The pid of this orchestrator's own `name` child (other tests may run the same one)."""
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline:
-            out = subprocess.run(["pgrep", "-f", "^%s --connect" % exe(name)], capture_output=True, text=True).stdout.split()
-            for pid in out:
-                if os.path.exists(os.path.join(d, "lbm.h5")):
-                    return int(pid)
+            out = subprocess.run(["pgrep", "-P", str(proc.pid), "-f", name], capture_output=True,
+                                 text=True).stdout.split()
+            if out and os.path.exists(os.path.join(d, "lbm.h5")):
+                return int(out[0])
             time.sleep(0.1)
         self.fail("%s did not start" % name)
 
     def test_killed_dem_ends_the_run_within_2_s_and_lbm_output_stays_valid(self):
         with tempfile.TemporaryDirectory() as d:
             proc = self.start(d)
-            pid = self.pid_of("dem_solver", d)
+            pid = self.pid_of(proc, "dem_solver", d)
             time.sleep(1.5)
             os.kill(pid, signal.SIGKILL)
             t0 = time.monotonic()
@@ -198,7 +199,7 @@ class CoupledFaults(unittest.TestCase):
     def test_stopped_lbm_is_caught_by_the_step_deadline(self):
         with tempfile.TemporaryDirectory() as d:
             proc = self.start(d, "--set", "coupling.step_deadline=1.0")
-            pid = self.pid_of("lbm_solver", d)
+            pid = self.pid_of(proc, "lbm_solver", d)
             time.sleep(1.0)
             os.kill(pid, signal.SIGSTOP)
             out, err = proc.communicate(timeout=30)

@@ -106,7 +106,7 @@ class Faults(unittest.TestCase):
             proc = subprocess.Popen([ORCHESTRATOR, case], stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, text=True)
             time.sleep(1.5)
-            pids = subprocess.run(["pgrep", "-f", "role dem.*%s" % d],
+            pids = subprocess.run(["pgrep", "-P", str(proc.pid), "-f", "role dem"],
                                   capture_output=True, text=True).stdout.split()
             self.assertTrue(pids)
             for pid in pids:
