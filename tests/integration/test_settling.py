@@ -4,6 +4,7 @@ alternate DEM (coupler_protocol/python/alt_dem.py) in place of dem_solver gives 
     test_settling.py BIN_DIR REPO_ROOT
 """
 import csv
+import json
 import math
 import os
 import subprocess
@@ -54,6 +55,20 @@ class SettlingDisc(unittest.TestCase):
             self.coarse, fine, 100 * change))
         self.assertGreater(self.coarse, 0.1)  # it does settle
         self.assertLess(change, 0.03)
+
+    def test_each_solver_took_exactly_windows_times_its_steps_per_window(self):
+        with open(os.path.join(self.tmp.name, "coarse", "run.json")) as f:
+            run = json.load(f)
+        sub = run["subcycling"]
+        self.assertEqual(run["status"], "done")
+        self.assertEqual(run["dem_steps"], run["windows"] * sub["dem_steps_per_window"])
+        self.assertEqual(run["lbm_steps"], run["windows"] * sub["lbm_steps_per_window"])
+        # dt_window = n_lbm dt_lbm = n_dem dt_dem, the DEM step never above its stable one.
+        self.assertAlmostEqual(sub["lbm_steps_per_window"] * sub["dt_lbm"], sub["dt_window"],
+                               delta=1e-9 * sub["dt_window"])  # run.json keeps 10 digits
+        self.assertAlmostEqual(sub["dem_steps_per_window"] * sub["dt_dem"], sub["dt_window"],
+                               delta=1e-9 * sub["dt_window"])  # run.json keeps 10 digits
+        self.assertLessEqual(sub["dt_dem"], sub["dt_dem_stable"])
 
     def test_python_alternate_dem_gives_the_same_terminal_velocity_within_2_percent(self):
         alt = run_case(os.path.join(self.tmp.name, "alt"),
