@@ -1,6 +1,4 @@
 # Benchmarks print one JSON object per line; they check nothing, tests do.
-foreach(b protocol lbm dem)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${b}/CMakeLists.txt)
-    add_subdirectory(${b})
-  endif()
-endforeach()
+add_subdirectory(protocol)
+add_subdirectory(lbm)
+add_subdirectory(dem)

@@ -12,6 +12,4 @@ add_library(hf_dem
 target_include_directories(hf_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hf_dem PUBLIC hf_common)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
-  add_subdirectory(app)
-endif()
+add_subdirectory(app)

@@ -17,6 +17,4 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     "--param=vect-partial-vector-usage=2")
 endif()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
-  add_subdirectory(app)
-endif()
+add_subdirectory(app)
