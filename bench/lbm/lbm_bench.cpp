@@ -39,7 +39,8 @@ template <typename T> const char* precision() {
   return sizeof(T) == 8 ? "double" : "float";
 }
 
-// Ceiling: every node reads and writes its nine values in place, 2 * 9 * sizeof(T) bytes per node.
+// Ceiling: every node reads and writes its nine values in place, 2 * 9 * sizeof(T) bytes per node,
+// as the lattice itself does (one population array, AA pattern) over the same footprint.
 template <typename T> struct Ceiling {
   std::size_t nodes;
   int threads;
@@ -136,8 +137,15 @@ template <typename T> void bulk(int n, int threads, const Options& o) {
     t_lattice.push_back(seconds([&] { lat.step(steps); }));
   }
   const double updates = double(n) * n * steps * 1e-6;
+  // Both footprints, so a reader sees the two kernels stream the same memory (at 1024^2 it is
+  // partly cache-resident for both, at 4096^2 it is not).
+  const double mb = 1e-6 * 9 * sizeof(T);
+  char extra[128];
+  std::snprintf(extra, sizeof extra, ", \"lattice_mb\": %.1f, \"ceiling_mb\": %.1f",
+                mb * double(n + 2) * (n + 2), mb * double(n) * n);
   print(common("cavity", precision<T>(), threads, n, n, updates / median(t_lattice),
-               updates / median(t_ceiling)));
+               updates / median(t_ceiling)) +
+        extra);
 }
 
 // A few thousand discs moving through a periodic 1024^2 box; MLUPS per fluid node, against the

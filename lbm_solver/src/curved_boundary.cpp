@@ -3,6 +3,10 @@
 // Wen et al. (2014) for the force and torque; plain bounce-back on the static solid mask.
 #include "hf/lbm/lattice.hpp"
 
+#include "link_geometry.hpp"
+
+#include <cmath>
+
 namespace hf::lbm {
 
 namespace {
@@ -18,9 +22,14 @@ template <typename T> void Lattice<T>::apply_disc_links() {
   const T* density = density_.data();
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
-    if (pmoved_[k]) update_links(k); // while this disc's links are hot in cache
-    pmoved_[k] = 0;
     const std::vector<Link>& links = links_[k];
+    // The disc's shift since its links were built: the cut points move, the links stay.
+    double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
+    if (periodic_x()) sx -= nx_ * std::round(sx / nx_);
+    if (periodic_y()) sy -= ny_ * std::round(sy / ny_);
+    const double r = pr_[k];
+    const bool inverse = pinverse_[k];
+    const bool moved = sx != 0.0 || sy != 0.0;
     const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
     double force_x = 0.0, force_y = 0.0, torque = 0.0;
     double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
@@ -28,7 +37,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     T rho_w = T(0);
     const std::size_t nl = links.size();
     for (std::size_t l = 0; l < nl; ++l) {
-      // The populations were written around the cache: fetch a few links ahead.
+      // A disc's links touch scattered lines of nine arrays: fetch a few links ahead.
       if (l + prefetch_distance < nl) {
         const Link& next = links[l + prefetch_distance];
         const auto xn = static_cast<std::size_t>(next.node);
@@ -41,7 +50,11 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       const Link& link = links[l];
       const std::size_t xf = static_cast<std::size_t>(link.node);
       const int a = link.dir, b = opposite[a];
-      const T rx = link.rx, ry = link.ry;
+      const double fx = link.ox - sx, fy = link.oy - sy;
+      const double delta = moved ? wall_fraction(fx, fy, a, r, inverse) : link.delta;
+      const LinkWeights<T> lw = link_weights<T>(link.interpolated, delta);
+      // The wall point relative to the centre.
+      const T rx = T(fx + delta * ex[a]), ry = T(fy + delta * ey[a]);
       // Surface velocity at the cut point, v + omega x (x_w - x_c).
       const T uwx = vx - om * ry, uwy = vy + om * rx;
       const T eu = T(ex[a]) * uwx + T(ey[a]) * uwy;
@@ -62,8 +75,8 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       const T f_in = fa[a][xf];
       const T f_arrived = fa[a][static_cast<std::size_t>(link.far)];
       const T f_away = fa[b][xf];
-      const T f_out = link.w_arrived * f_arrived + link.w_in * f_in + link.w_away * f_away -
-                      link.w_wall * wall_term;
+      const T f_out =
+          lw.arrived * f_arrived + lw.in * f_in + lw.away * f_away - lw.wall * wall_term;
       fa[b][static_cast<std::size_t>(link.target)] = f_out;
       // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out, less the reference pressure
       // c_s^2 rho0 (its share on this link, 2 w_a rho0 e_a): a disc feels the gauge pressure, as a
@@ -77,7 +90,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       torque += double(rx) * lfy - double(ry) * lfx;
       // The wall term makes the link's force -e_a w_wall 6 w_a rho (e_a . u_w): its derivative in
       // the disc's velocity and angular velocity (u_w = v + omega x r) is the drag of drag().
-      const double c = double(link.w_wall) * 6.0 * w[a] * rho0;
+      const double c = double(lw.wall) * 6.0 * w[a] * rho0;
       const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
       dxx += c * ex[a] * ex[a];
       dxy += c * ex[a] * ey[a];

@@ -2,6 +2,8 @@
 // moves, the boundary links of discs and of the solid mask, and the per-row runs of fluid nodes.
 #include "hf/lbm/lattice.hpp"
 
+#include "link_geometry.hpp"
+
 #include "hf/errors.hpp"
 
 #include <algorithm>
@@ -78,7 +80,6 @@ template <typename T> void Lattice<T>::move_discs() {
       throw RunError("lbm: disc " + std::to_string(k) + " left the domain at step " +
                      std::to_string(step_) + " (centre " + std::to_string(px_[k]) + ", " +
                      std::to_string(py_[k]) + ")");
-    pmoved_[k] = 1;
     ptravel_[k] += std::hypot(pvx_[k], pvy_[k]);
     // Only nodes within the distance travelled since the last paint can have changed side.
     if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);
@@ -260,23 +261,6 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
   mark_links_near_changes();
 }
 
-namespace {
-
-// Wall fraction delta along link a from a fluid node at offset (fx, fy) from the centre (the seed's
-// Eq. 4): the root in [0, 1] of |x_f + t e_a - x_c| = r, the near root outside a disc, the far one
-// inside an inverse disc.
-double wall_fraction(double fx, double fy, int a, double r, bool inverse) {
-  using namespace d2q9;
-  const double aa = ex[a] * ex[a] + ey[a] * ey[a];
-  const double bb = 2.0 * (ex[a] * fx + ey[a] * fy);
-  const double cc = fx * fx + fy * fy - r * r;
-  const double root = std::sqrt(std::max(0.0, bb * bb - 4.0 * aa * cc));
-  const double t = inverse ? (-bb + root) / (2.0 * aa) : (-bb - root) / (2.0 * aa);
-  return std::min(1.0, std::max(0.0, t));
-}
-
-} // namespace
-
 template <typename T> void Lattice<T>::build_links(int k) {
   using namespace d2q9;
   std::vector<Link>& links = links_[k];
@@ -297,7 +281,6 @@ template <typename T> void Lattice<T>::build_links(int k) {
     for (int a = 1; a < q; ++a) {
       const std::size_t nb = interior ? node + offset[a] : wrapped(i + ex[a], j + ey[a]);
       if (owner_[nb] != k) continue;
-      const double delta = wall_fraction(fx, fy, a, r, inverse);
       const std::size_t far = interior ? node - offset[a] : wrapped(i - ex[a], j - ey[a]);
       const bool yu = params_.interpolated_walls && kind_[far] == fluid;
       Link link{};
@@ -306,49 +289,12 @@ template <typename T> void Lattice<T>::build_links(int k) {
       link.far = static_cast<std::int32_t>(yu ? far : node);
       link.dir = static_cast<std::uint8_t>(a);
       link.interpolated = yu ? 1 : 0;
-      set_link_weights(link, delta);
-      link.rx = T(fx + delta * ex[a]);
-      link.ry = T(fy + delta * ey[a]);
       link.ox = fx;
       link.oy = fy;
+      link.delta = wall_fraction(fx, fy, a, r, inverse);
       links.push_back(link);
     }
   });
-}
-
-template <typename T> void Lattice<T>::set_link_weights(Link& link, double delta) {
-  if (link.interpolated) {
-    // Yu et al. 2003 (the seed's Eq. 5): [(1 - d) f_a(x_f) + d f_a(x_b) + d f_abar(x_ff) - wall]
-    // / (1 + d).
-    const double inv = 1.0 / (1.0 + delta);
-    link.w_arrived = T((1.0 - delta) * inv);
-    link.w_in = T(delta * inv);
-    link.w_away = T(delta * inv);
-    link.w_wall = T(inv);
-  } else {
-    link.w_arrived = T(0);
-    link.w_in = T(1);
-    link.w_away = T(0);
-    link.w_wall = T(1);
-  }
-}
-
-template <typename T> void Lattice<T>::update_links(int k) {
-  using namespace d2q9;
-  // Same links, the disc has moved by less than a node: only the cut points move.
-  double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
-  if (periodic_x()) sx -= nx_ * std::round(sx / nx_);
-  if (periodic_y()) sy -= ny_ * std::round(sy / ny_);
-  const double r = pr_[k];
-  const bool inverse = pinverse_[k];
-  for (Link& link : links_[k]) {
-    const int a = link.dir;
-    const double fx = link.ox - sx, fy = link.oy - sy;
-    const double delta = wall_fraction(fx, fy, a, r, inverse);
-    set_link_weights(link, delta);
-    link.rx = T(fx + delta * ex[a]);
-    link.ry = T(fy + delta * ey[a]);
-  }
 }
 
 template <typename T> void Lattice<T>::build_mask_links() {
@@ -399,10 +345,7 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
-    if (pdirty_[k]) {
-      build_links(k);
-      pmoved_[k] = 0; // freshly built at the current position
-    }
+    if (pdirty_[k]) build_links(k);
     pdirty_[k] = 0;
   }
 #pragma omp parallel for schedule(dynamic, 32) num_threads(threads()) if (lattice_parallel)
@@ -421,7 +364,5 @@ template void Lattice<float>::settle_released(bool);
 template void Lattice<double>::settle_released(bool);
 template void Lattice<float>::refresh_geometry();
 template void Lattice<double>::refresh_geometry();
-template void Lattice<float>::update_links(int);
-template void Lattice<double>::update_links(int);
 
 } // namespace hf::lbm

@@ -65,11 +65,12 @@ template <typename T>
 Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.nx), ny_(params.ny) {
   validate(params);
   stride_ = static_cast<std::size_t>(nx_) + 2;
-  // Round each direction's array up to a cache line so every one starts aligned.
-  const std::size_t per_line = AlignedBuffer<T>::alignment / sizeof(T);
-  n_ = (stride_ * static_cast<std::size_t>(ny_ + 2) + per_line - 1) / per_line * per_line;
-  pop_[0] = AlignedBuffer<T>(d2q9::q * n_);
-  pop_[1] = AlignedBuffer<T>(d2q9::q * n_);
+  // Each direction's array starts on a cache line, 256 bytes past a 4 KiB page multiple from the
+  // previous one: a store to one array and a load from another at the same page offset would look
+  // dependent to the CPU (4K aliasing) and stall the in-place update.
+  const std::size_t page = 4096 / sizeof(T);
+  n_ = (stride_ * static_cast<std::size_t>(ny_ + 2) + page - 1) / page * page + 256 / sizeof(T);
+  pop_ = AlignedBuffer<T>(d2q9::q * n_);
   density_ = AlignedBuffer<T>(n_);
   kind_.assign(n_, static_cast<std::uint8_t>(NodeKind::Wall));
   owner_.assign(n_, -1);
@@ -133,7 +134,6 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   pinverse_.push_back(d.inverse ? 1 : 0);
   pmoving_.push_back(d.motion == Motion::Moving ? 1 : 0);
   pdirty_.push_back(1);
-  pmoved_.push_back(0);
   pslack_.push_back(0.0);
   ptravel_.push_back(0.0);
   bx_.push_back(d.x);
@@ -201,9 +201,10 @@ void Lattice<T>::set_node_equilibrium(int i, int j, double rho, double ux, doubl
 }
 
 template <typename T> void Lattice<T>::step(int n) {
-  // The arrays hold post-collision populations. Boundaries first write the slots that fluid
-  // nodes will pull from solid and ghost nodes (curved links, mask links, periodic copies, sides);
-  // then one fused pull-stream-collide pass over the fluid runs; then the source term.
+  // The array holds post-collision populations (as f() presents them). Boundaries first write the
+  // slots that fluid nodes will pull from solid and ghost nodes (curved links, mask links,
+  // periodic copies, sides); then one fused stream-collide pass over the fluid runs, in place
+  // (AA pattern, which flips the layout f() presents); then the source term.
   for (int s = 0; s < n; ++s) {
     move_discs();
     refresh_geometry();
@@ -213,7 +214,7 @@ template <typename T> void Lattice<T>::step(int n) {
     for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
       if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
     stream_collide();
-    cur_ = 1 - cur_;
+    swapped_ = !swapped_;
     inject();
     ++step_;
     ++force_steps_;

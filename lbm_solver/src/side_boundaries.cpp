@@ -59,13 +59,16 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
   const double length = count;
   T* fa[q];
   for (int a = 0; a < q; ++a) fa[a] = f(a);
+  // A wall or inlet at rest needs no density: its bounce-back has no wall term.
+  const bool needs_moments =
+      b.kind == BoundaryKind::Pressure || b.velocity[0] != 0.0 || b.velocity[1] != 0.0;
   for (int s = 0; s < count; ++s) {
     const int i = vertical ? (n.nx < 0 ? 0 : nx_ - 1) : s;
     const int j = vertical ? s : (n.ny < 0 ? 0 : ny_ - 1);
     const std::size_t xf = index(i, j);
     if (kind_[xf] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue;
-    double rho, ux, uy;
-    node_moments(xf, rho, ux, uy);
+    double rho = 0.0, ux = 0.0, uy = 0.0;
+    if (needs_moments) node_moments(xf, rho, ux, uy);
     double uwx = b.velocity[0], uwy = b.velocity[1];
     if (b.kind == BoundaryKind::Pressure) {
       // Wall velocity extrapolated from the two nodes next to the boundary.

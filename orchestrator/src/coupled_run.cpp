@@ -63,6 +63,7 @@ private:
   Message check_message(const std::string& role, Message m, MessageType type, bool reply);
   void accept_result(const std::string& role, const Message& m, std::int64_t k);
   [[noreturn]] void refuse(const std::string& role, const std::string& what);
+  void send(const std::string& role, Message m);
   Millis deadline_millis(double seconds) const;
   void check_children();
   double window_time(std::int64_t windows_done) const;
@@ -101,6 +102,17 @@ void CoupledRun::check_children() {
       failed_role_ = role;
       throw;
     }
+  }
+}
+
+// A send that fails is the solver's failure; if it has died, its exit status says why.
+void CoupledRun::send(const std::string& role, Message m) {
+  try {
+    endpoint_->send(role, std::move(m));
+  } catch (const cp::ProtocolError& e) {
+    check_children();
+    failed_role_ = role;
+    throw RunError("solver '" + role + "' cannot be reached " + where() + ": " + e.what());
   }
 }
 
@@ -242,7 +254,7 @@ void CoupledRun::handshake() {
     Message reply = cp::make_message(MessageType::Hello, true);
     reply.set("name", "orchestrator");
     reply.set("version", version_text());
-    endpoint_->send(r.role, reply);
+    send(r.role, std::move(reply));
     hellos[r.role] = h;
   }
 }
@@ -259,7 +271,7 @@ void CoupledRun::configure() {
     m.set("run_dir", cfg_.run_dir);
     // In the serial scheme a solver waits while the other computes a window.
     m.set("solver_deadline", 2 * cfg_.step_deadline_s + 10);
-    endpoint_->send(role, m);
+    send(role, std::move(m));
   }
   double dt_lbm = 0;
   for (const std::string role : kRoles) {
@@ -283,7 +295,7 @@ void CoupledRun::configure() {
     m.set("steps_per_window", role == "lbm" ? sub_.lbm_steps : sub_.dem_steps);
     m.set("windows", sub_.windows);
     m.set("t0", 0.0);
-    endpoint_->send(role, m);
+    send(role, std::move(m));
   }
   for (const std::string role : kRoles)
     expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
@@ -297,7 +309,7 @@ void CoupledRun::exchange_static() {
   kinematics_.x = set.x;
   kinematics_.v = set.v;
   kinematics_.omega = set.omega;
-  endpoint_->send("lbm", std::move(s));
+  send("lbm", std::move(s));
   expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);
   print_lines(std::cout, "orchestrator: " + std::to_string(set.size()) + " particles");
 }
@@ -311,7 +323,7 @@ void CoupledRun::window_serial(std::int64_t k) {
   auto t0 = Clock::now();
   Message step = cp::to_message(kinematics_, MessageType::Step, k);
   step.set("t", t);
-  endpoint_->send("lbm", std::move(step));
+  send("lbm", std::move(step));
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
   accept_result("lbm", lr, k);
@@ -320,7 +332,7 @@ void CoupledRun::window_serial(std::int64_t k) {
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
   dstep.set("forces_window", k);
-  endpoint_->send("dem", std::move(dstep));
+  send("dem", std::move(dstep));
   Message dr = expect("dem", MessageType::Result, cfg_.step_deadline_s);
   const double ex_d = seconds_since(t0);
   accept_result("dem", dr, k);
@@ -332,12 +344,12 @@ void CoupledRun::window_parallel(std::int64_t k) {
   const auto t0 = Clock::now();
   Message step = cp::to_message(kinematics_, MessageType::Step, k);
   step.set("t", t);
-  endpoint_->send("lbm", std::move(step));
+  send("lbm", std::move(step));
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
   if (k > 0) dstep.set("forces_window", k - 1);
-  endpoint_->send("dem", std::move(dstep));
+  send("dem", std::move(dstep));
   double ex[2] = {0, 0};
   Message results[2];
   // Whichever answers first; its arrival time is its exchange time.
@@ -367,7 +379,7 @@ void CoupledRun::output(std::int64_t windows_done) {
     Message m = cp::make_message(MessageType::Output, false, std::uint64_t(windows_done));
     m.set("t", t);
     m.set("output_index", outputs_);
-    endpoint_->send(role, m);
+    send(role, std::move(m));
   }
   std::vector<std::string> grids;
   for (const std::string role : kRoles) {
@@ -420,7 +432,7 @@ void CoupledRun::finish(const std::string& reason) {
   for (const std::string role : kRoles) {
     Message m = cp::make_message(MessageType::Finish);
     m.set("reason", reason);
-    endpoint_->send(role, m);
+    send(role, std::move(m));
   }
   for (const std::string role : kRoles)
     expect(role, MessageType::Finish, cfg_.step_deadline_s, true);

@@ -8,6 +8,7 @@
 #include "hf/lbm/params.hpp"
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -86,17 +87,15 @@ private:
   struct Run {
     std::int32_t begin, end; // padded node indices [begin, end) of fluid nodes in one row
   };
-  // One boundary link of a disc, a flat record so the link pass streams through memory: fluid
-  // node x_f, solid node x_b, next node x_ff = x_f - e_a (x_f itself where x_ff is not fluid),
-  // direction a towards the solid, whether Yu's interpolation applies, the weights of Yu et al.
-  // 2003 Eq. 5 (from the wall fraction delta; plain bounce-back is the weights 0, 1, 0, 1), the
-  // wall point relative to the disc centre and x_f - x_c when the link was built.
+  // One boundary link of a disc, a flat 40-byte record so the link pass streams through memory:
+  // fluid node x_f, solid node x_b, next node x_ff = x_f - e_a (x_f itself where x_ff is not
+  // fluid), direction a towards the solid, whether Yu's interpolation applies, x_f - x_c and the
+  // wall fraction when the link was built (the link pass derives the wall point and the weights
+  // from them, the wall fraction afresh once the disc has moved).
   struct Link {
     std::int32_t node, target, far;
     std::uint8_t dir, interpolated;
-    T w_arrived, w_in, w_away, w_wall;
-    T rx, ry;
-    double ox, oy;
+    double ox, oy, delta;
   };
   struct MaskLinks {
     std::vector<std::int32_t> node, target;
@@ -106,8 +105,17 @@ private:
   std::size_t index(int i, int j) const {
     return static_cast<std::size_t>(j + 1) * stride_ + static_cast<std::size_t>(i + 1);
   }
-  T* f(int a) { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
-  const T* f(int a) const { return pop_[cur_].data() + static_cast<std::size_t>(a) * n_; }
+  // Post-collision populations of direction a, indexed by node, whichever AA phase the array is in.
+  T* f(int a) { return pop_.data() + slot_offset(a, swapped_); }
+  const T* f(int a) const { return pop_.data() + slot_offset(a, swapped_); }
+  // AA pattern (Bailey et al. 2009), one array updated in place. After an even step the value for
+  // (a, x) sits at the node itself in the opposite direction's slot; after an odd step it has
+  // already been streamed to the slot of direction a at x + e_a.
+  std::ptrdiff_t slot_offset(int a, bool swapped) const {
+    const auto n = static_cast<std::ptrdiff_t>(n_);
+    if (swapped) return d2q9::opposite[a] * n;
+    return a * n + d2q9::ey[a] * static_cast<std::ptrdiff_t>(stride_) + d2q9::ex[a];
+  }
   bool periodic_x() const { return sides_[0].kind == BoundaryKind::Periodic; }
   bool periodic_y() const { return sides_[2].kind == BoundaryKind::Periodic; }
   // Padded index of (i, j) after periodic wrapping; a ghost node where the side is not periodic.
@@ -128,8 +136,6 @@ private:
   const std::vector<int>& bin_of(std::size_t node) const; // geometry.cpp
   double surface_distance(int k, std::size_t node) const; // geometry.cpp
   bool covers(int k, std::size_t node) const;             // geometry.cpp
-  void update_links(int k);                               // geometry.cpp
-  static void set_link_weights(Link& link, double delta); // geometry.cpp
   void build_links(int k);                                // geometry.cpp
   void build_mask_links();                                // geometry.cpp
   void rebuild_runs(int j);                               // geometry.cpp
@@ -146,8 +152,8 @@ private:
   LatticeParams params_;
   int nx_, ny_;
   std::size_t stride_, n_;
-  std::array<AlignedBuffer<T>, 2> pop_; // pop_[c][a * n_ + node], post-collision populations
-  int cur_ = 0;
+  AlignedBuffer<T> pop_;     // q * n_ populations, laid out as f() describes
+  bool swapped_ = false;     // the AA phase: true after an even step
   AlignedBuffer<T> density_; // density of the fluid nodes at the last step, when density_valid_
   bool density_valid_ = false;
   std::vector<std::uint8_t> kind_;
@@ -161,7 +167,6 @@ private:
   std::vector<double> px_, py_, pvx_, pvy_, pomega_, pr_;
   std::vector<std::uint8_t> pinverse_, pmoving_;
   std::vector<std::uint8_t> pdirty_; // links to rebuild: nodes near the disc changed side
-  std::vector<std::uint8_t> pmoved_; // moved this step: links to update in place
   std::vector<double> bx_, by_;      // centre when the links were built
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
