@@ -9,10 +9,6 @@ using Clock = std::chrono::steady_clock;
 // Polls are sliced so that liveness checks run at least this often while waiting.
 constexpr Millis kPollSlice(20);
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
 void configure(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 1000);
   s.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(kMaxFrameBytes));
@@ -84,18 +80,11 @@ void OrchestratorEndpoint::send(const std::string& role, Message&& message, Mill
 
 void OrchestratorEndpoint::send_encoded(const std::string& role, std::vector<zmq::message_t> body,
                                         const std::string& label, Millis timeout) {
-  const auto t0 = Clock::now();
   std::vector<zmq::message_t> frames;
   frames.reserve(body.size() + 1);
   frames.emplace_back(role.data(), role.size());
   for (auto& f : body) frames.push_back(std::move(f));
-  try {
-    send_frames(socket_, frames, timeout, role, label);
-  } catch (const ProtocolError&) {
-    message_seconds_ += seconds_since(t0);
-    throw;
-  }
-  message_seconds_ += seconds_since(t0);
+  send_frames(socket_, frames, timeout, role, label);
 }
 
 Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::function<void()>& idle) {
@@ -135,15 +124,7 @@ Received OrchestratorEndpoint::receive(Millis timeout, const std::function<void(
     queue.pop_front();
     return r;
   }
-  const auto t0 = Clock::now();
-  try {
-    Received r = receive_frames(timeout, idle);
-    message_seconds_ += seconds_since(t0);
-    return r;
-  } catch (...) {
-    message_seconds_ += seconds_since(t0);
-    throw;
-  }
+  return receive_frames(timeout, idle);
 }
 
 Message OrchestratorEndpoint::receive_from(const std::string& role, Millis timeout,
@@ -154,26 +135,18 @@ Message OrchestratorEndpoint::receive_from(const std::string& role, Millis timeo
     queue.pop_front();
     return m;
   }
-  const auto t0 = Clock::now();
-  const auto deadline = t0 + timeout;
+  const auto deadline = Clock::now() + timeout;
   try {
     for (;;) {
       const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
       if (left.count() <= 0) throw TimeoutError("");
       Received r = receive_frames(left, idle);
-      if (r.role == role) {
-        message_seconds_ += seconds_since(t0);
-        return std::move(r.message);
-      }
+      if (r.role == role) return std::move(r.message);
       pending_[r.role].push_back(std::move(r.message));
     }
   } catch (const TimeoutError&) {
-    message_seconds_ += seconds_since(t0);
     throw TimeoutError("solver '" + role + "' sent nothing within " +
                        std::to_string(timeout.count()) + " ms");
-  } catch (...) {
-    message_seconds_ += seconds_since(t0);
-    throw;
   }
 }
 
@@ -214,13 +187,6 @@ Message SolverEndpoint::receive(Millis timeout) {
     throw ProtocolError("poll said ready, receive failed");
   receive_rest(socket_, frames);
   return decode(frames, "the orchestrator");
-}
-
-void SolverEndpoint::send_error(const std::string& reason) noexcept {
-  try {
-    send(make_error(reason), Millis(1000));
-  } catch (...) {
-  }
 }
 
 } // namespace hf::cp

@@ -1,7 +1,7 @@
 """The solver end of HFCP: a DEALER whose routing id is the role (PROTOCOL.md section 1)."""
 import zmq
 
-from .messages import ERROR, Message, decode, encode
+from .messages import decode, encode
 
 
 class TimeoutError_(RuntimeError):
@@ -33,13 +33,6 @@ class SolverEndpoint:
             raise TimeoutError_("solver %r: no message from the orchestrator within %d ms" % (
                 self.role, timeout_ms))
         return decode(self._sock.recv_multipart(copy=False), "the orchestrator")
-
-    def send_error(self, reason):
-        """Best effort, on the way out."""
-        try:
-            self.send(Message(ERROR, meta={"reason": reason}), 1000)
-        except Exception:  # noqa: BLE001 - the run is ending anyway
-            pass
 
     def close(self):
         self._sock.close()

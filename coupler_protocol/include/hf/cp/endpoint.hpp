@@ -35,8 +35,6 @@ public:
   // The next message from `role`; messages from others wait in a queue.
   Message receive_from(const std::string& role, Millis timeout,
                        const std::function<void()>& idle = {});
-  // Seconds spent in send and receive, waiting included.
-  double message_seconds() const { return message_seconds_; }
 
 private:
   void send_encoded(const std::string& role, std::vector<zmq::message_t> frames,
@@ -46,7 +44,6 @@ private:
   zmq::socket_t socket_;
   std::string endpoint_;
   std::map<std::string, std::deque<Message>> pending_;
-  double message_seconds_ = 0;
 };
 
 class SolverEndpoint {
@@ -57,8 +54,6 @@ public:
   void send(Message&& message, Millis timeout = Millis(5000));
   // The next message from the orchestrator; throws TimeoutError past `timeout`.
   Message receive(Millis timeout);
-  // Answers `error` as an ERROR message, best effort (never throws): used on the way out.
-  void send_error(const std::string& reason) noexcept;
   const std::string& role() const { return role_; }
 
 private:
