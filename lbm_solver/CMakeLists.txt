@@ -14,7 +14,7 @@ target_compile_options(hf_lbm PRIVATE -O3)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Masked vector remainders: the short fluid runs of porous scenes stay vectorised.
   set_source_files_properties(src/stream_collide.cpp PROPERTIES COMPILE_OPTIONS
-    "--param=vect-partial-vector-usage=2")
+    "--param=vect-partial-vector-usage=2;-mprefer-vector-width=512")
 endif()
 
 add_subdirectory(app)

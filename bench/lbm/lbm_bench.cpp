@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -22,6 +23,9 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   bool quick = false;
   int repetitions = 5;
+  std::string only;    // run only this case (cavity, moving_discs, porous); all when empty
+  int threads = 0;     // run only this thread count; 1 and 2 when 0
+  int size = 0;        // cavity: only this lattice size; 1024 and 4096 when 0
 };
 
 double median(std::vector<double> v) {
@@ -215,27 +219,39 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       o.quick = true;
       o.repetitions = 3;
+    } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      o.only = argv[++i];
+    } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
+      o.threads = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
+      o.size = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
-          "usage: lbm_bench [--quick]\n  one JSON object per line: case, precision, threads, "
-          "nx, ny, mlups, ceiling_mlups, fraction\n");
+          "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous] [--threads N] "
+          "[--size N]\n  one JSON object per line: case, precision, threads, nx, ny, mlups, "
+          "ceiling_mlups, fraction\n");
       return 0;
     } else {
       std::fprintf(stderr, "lbm_bench: unknown argument '%s' (try --help)\n", argv[i]);
       return 2;
     }
   }
-  const int max_threads = std::min(2, omp_get_max_threads());
+  std::vector<int> thread_counts;
+  for (int t = 1; t <= std::min(2, omp_get_max_threads()); ++t)
+    if (o.threads == 0 || o.threads == t) thread_counts.push_back(t);
   std::vector<int> sizes = {1024};
   if (!o.quick) sizes.push_back(4096);
+  if (o.size > 0) sizes = {o.size};
+  auto wanted = [&](const char* name) { return o.only.empty() || o.only == name; };
   for (int n : sizes)
-    for (int threads = 1; threads <= max_threads; ++threads) {
-      bulk<double>(n, threads, o);
-      bulk<float>(n, threads, o);
-    }
-  for (int threads = 1; threads <= max_threads; ++threads) {
-    moving_discs<double>(threads, o);
-    porous<double>(threads, o);
+    for (int threads : thread_counts)
+      if (wanted("cavity")) {
+        bulk<double>(n, threads, o);
+        bulk<float>(n, threads, o);
+      }
+  for (int threads : thread_counts) {
+    if (wanted("moving_discs")) moving_discs<double>(threads, o);
+    if (wanted("porous")) porous<double>(threads, o);
   }
   return 0;
 }

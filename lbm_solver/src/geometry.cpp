@@ -114,7 +114,7 @@ template <typename T> void Lattice<T>::paint_disc(int k, double margin, bool acc
       }
       kind_[node] = particle;
       owner = k;
-      row_dirty_[static_cast<std::size_t>(node / stride_ - 1)] = 1;
+      row_dirty_[static_cast<std::size_t>(row(node))] = 1;
     }
   });
   // No node can change side until the surface has travelled as far as the nearest node.
@@ -123,7 +123,7 @@ template <typename T> void Lattice<T>::paint_disc(int k, double margin, bool acc
 }
 
 template <typename T> bool Lattice<T>::covers(int m, std::size_t node) const {
-  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  const int i = column(node), j = row(node);
   double rx = i + 0.5 - px_[m], ry = j + 0.5 - py_[m];
   if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
   if (periodic_y()) ry -= ny_ * std::round(ry / ny_);
@@ -168,13 +168,13 @@ template <typename T> void Lattice<T>::build_bins(double margin) {
 }
 
 template <typename T> const std::vector<int>& Lattice<T>::bin_of(std::size_t node) const {
-  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  const int i = column(node), j = row(node);
   const int cx = (nx_ + bin_size - 1) / bin_size;
   return bins_[static_cast<std::size_t>(j / bin_size) * cx + i / bin_size];
 }
 
 template <typename T> double Lattice<T>::surface_distance(int m, std::size_t node) const {
-  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  const int i = column(node), j = row(node);
   double rx = i + 0.5 - px_[m], ry = j + 0.5 - py_[m];
   if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
   if (periodic_y()) ry -= ny_ * std::round(ry / ny_);
@@ -241,7 +241,7 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
     const int k = released_[r].second;
     // A new fluid node starts at equilibrium with the disc's surface velocity and the mean density
     // of its fluid neighbours (Aidun, Lu & Ding 1998); the disc pays for that momentum.
-    const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+    const int i = column(node), j = row(node);
     double rx = i + 0.5 - px_[k], ry = j + 0.5 - py_[k];
     if (periodic_x()) rx -= nx_ * std::round(rx / nx_);
     if (periodic_y()) ry -= ny_ * std::round(ry / ny_);

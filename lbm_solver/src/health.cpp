@@ -30,7 +30,7 @@ template <typename T> void Lattice<T>::check_health() {
 
 template <typename T>
 void Lattice<T>::report_instability(const char* what, std::size_t node) const {
-  const int i = static_cast<int>(node % stride_) - 1, j = static_cast<int>(node / stride_) - 1;
+  const int i = column(node), j = row(node);
   double rho, ux, uy;
   node_moments(node, rho, ux, uy);
   std::ostringstream msg;

@@ -64,7 +64,8 @@ void validate(const LatticeParams& p) {
 template <typename T>
 Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.nx), ny_(params.ny) {
   validate(params);
-  stride_ = static_cast<std::size_t>(nx_) + 2;
+  // A row holds the lead, nx_ nodes and the right ghost, rounded up to whole cache lines.
+  stride_ = (static_cast<std::size_t>(lead_ + nx_ + 1) + lead_ - 1) / lead_ * lead_;
   // Each direction's array starts on a cache line, 256 bytes past a 4 KiB page multiple from the
   // previous one: a store to one array and a load from another at the same page offset would look
   // dependent to the CPU (4K aliasing) and stall the in-place update.

@@ -41,11 +41,11 @@ template <typename T> void Lattice<T>::apply_periodic() {
     }
   }
   if (periodic_y()) {
-    const std::size_t row = stride_ * sizeof(T);
+    const std::size_t bytes = (static_cast<std::size_t>(nx_) + 2) * sizeof(T); // ghosts included
     for (int a = 1; a < q; ++a) {
       T* fa = f(a);
-      if (ey[a] == 1) std::memcpy(fa + index(-1, -1), fa + index(-1, ny_ - 1), row);
-      if (ey[a] == -1) std::memcpy(fa + index(-1, ny_), fa + index(-1, 0), row);
+      if (ey[a] == 1) std::memcpy(fa + index(-1, -1), fa + index(-1, ny_ - 1), bytes);
+      if (ey[a] == -1) std::memcpy(fa + index(-1, ny_), fa + index(-1, 0), bytes);
     }
   }
 }

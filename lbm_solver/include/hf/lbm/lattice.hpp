@@ -102,9 +102,13 @@ private:
     std::vector<std::uint8_t> dir;
   };
 
+  // Node (i, j) sits at lead_ + i in padded row j + 1; lead_ is one cache line, so every row's
+  // first node, and with stride_ a multiple of it every vector of nodes, starts on a line.
   std::size_t index(int i, int j) const {
-    return static_cast<std::size_t>(j + 1) * stride_ + static_cast<std::size_t>(i + 1);
+    return static_cast<std::size_t>(j + 1) * stride_ + static_cast<std::size_t>(lead_ + i);
   }
+  int column(std::size_t node) const { return static_cast<int>(node % stride_) - lead_; }
+  int row(std::size_t node) const { return static_cast<int>(node / stride_) - 1; }
   // Post-collision populations of direction a, indexed by node, whichever AA phase the array is in.
   T* f(int a) { return pop_.data() + slot_offset(a, swapped_); }
   const T* f(int a) const { return pop_.data() + slot_offset(a, swapped_); }
@@ -151,6 +155,7 @@ private:
 
   LatticeParams params_;
   int nx_, ny_;
+  static constexpr int lead_ = 64 / sizeof(T);
   std::size_t stride_, n_;
   AlignedBuffer<T> pop_;     // q * n_ populations, laid out as f() describes
   bool swapped_ = false;     // the AA phase: true after an even step
