@@ -2,6 +2,7 @@
 add_library(hf_lbm
   src/lattice.cpp
   src/geometry.cpp
+  src/closed_pores.cpp
   src/curved_boundary.cpp
   src/side_boundaries.cpp
   src/stream_collide.cpp

@@ -108,6 +108,12 @@ Schema lbm_schema() {
       Param::boolean("interpolated_walls",
                      "Yu et al. 2003 curved walls; false for staircase bounce-back")
           .def("true"),
+      Param::boolean("skip_closed_pores",
+                     "leave out fluid at rest that no source, open side or moving wall reaches "
+                     "until a connection opens (it then starts again at rest); for the pores of "
+                     "a bonded rock, whose grains barely move: a disc free to move in a closed "
+                     "box must keep it false")
+          .def("false"),
       Param::text("solid_mask", "HDF5 file:/dataset of (ny, nx) values, nonzero solid").def("\"\""),
       Param::real("end_time", "time", "simulated time of a standalone run").def("0.0").at_least(0),
       Param::integer("series_every", "steps between rows of the force and health series")
@@ -150,6 +156,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
   p.magic = s.real("magic");
   p.max_mach = s.real("max_mach");
   p.interpolated_walls = s.flag("interpolated_walls");
+  p.skip_closed = s.flag("skip_closed_pores");
   p.threads = int(s.integer("threads"));
   const auto g = s.reals("gravity");
   // Guo forcing takes a force per unit volume: rho0 times the lattice acceleration.

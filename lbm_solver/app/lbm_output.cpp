@@ -19,7 +19,7 @@ LbmOutput::LbmOutput(const std::string& run_dir, const std::string& case_text, c
   f.attribute("/", "dt", lc.units->dt());
   f.attribute("/", "x0", lc.x0);
   f.attribute("/", "y0", lc.y0);
-  f.attribute("/", "node_kinds", std::string("0 fluid, 1 wall, 2 particle"));
+  f.attribute("/", "node_kinds", std::string("0 fluid, 1 wall, 2 particle, 3 closed pore"));
   f.attribute("/", "case", case_text);
   f.close();
 }

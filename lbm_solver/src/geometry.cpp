@@ -219,6 +219,7 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
   if (disc_count() > 1) build_bins(3.0);
   if (disc_count() > 1) reclaim_overlapped();
   std::vector<double> rho_new(released_.size(), params_.rho0);
+  std::vector<std::int32_t> fresh;
   for (std::size_t r = 0; r < released_.size(); ++r) {
     const std::size_t node = static_cast<std::size_t>(released_[r].first);
     if (owner_[node] != -1) continue;
@@ -254,10 +255,16 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
       fy_sum_[k] -= rho * uy;
       t_sum_[k] -= rx * rho * uy - ry * rho * ux;
     }
-    kind_[node] = fluid;
+    // With closed pores in use a fresh node comes in closed and opens only beside moving fluid.
+    kind_[node] = pores_found_ ? static_cast<std::uint8_t>(NodeKind::ClosedPore) : fluid;
+    if (pores_found_) fresh.push_back(static_cast<std::int32_t>(node));
     row_dirty_[static_cast<std::size_t>(j)] = 1;
   }
   released_.clear();
+  if (!fresh.empty()) {
+    std::sort(fresh.begin(), fresh.end());
+    open_pores(fresh);
+  }
   mark_links_near_changes();
 }
 
@@ -334,6 +341,9 @@ template <typename T> void Lattice<T>::rebuild_runs(int j) {
       runs.push_back(
           Run{static_cast<std::int32_t>(row + begin), static_cast<std::int32_t>(row + i)});
   }
+  std::int32_t count = 0;
+  for (const Run& r : runs) count += r.end - r.begin;
+  row_active_[static_cast<std::size_t>(j)] = count;
 }
 
 template <typename T> void Lattice<T>::refresh_geometry() {
@@ -354,6 +364,8 @@ template <typename T> void Lattice<T>::refresh_geometry() {
       rebuild_runs(j);
       row_dirty_[static_cast<std::size_t>(j)] = 0;
     }
+  active_nodes_ = 0;
+  for (const std::int32_t count : row_active_) active_nodes_ += count;
 }
 
 template void Lattice<float>::move_discs();

@@ -24,6 +24,7 @@ template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
             "ceiling must be finite");
   }
   injection_ = inj;
+  pores_dirty_ = true; // the region is a source
   region_.clear();
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) {

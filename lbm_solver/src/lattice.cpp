@@ -78,6 +78,7 @@ Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.n
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) kind_[index(i, j)] = static_cast<std::uint8_t>(NodeKind::Fluid);
   runs_.resize(static_cast<std::size_t>(ny_));
+  row_active_.assign(static_cast<std::size_t>(ny_), 0);
   row_dirty_.assign(static_cast<std::size_t>(ny_), 1);
   set_equilibrium(params_.rho0, 0.0, 0.0);
 }
@@ -93,6 +94,7 @@ template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundar
   require(b.kind != BoundaryKind::Pressure || (std::isfinite(b.rho) && b.rho > 0.0),
           name + ": pressure density rho must be positive");
   sides_[static_cast<int>(side)] = b;
+  pores_dirty_ = true;
   const Side other = opposite_side(side);
   const bool periodic = b.kind == BoundaryKind::Periodic;
   if (periodic != (sides_[static_cast<int>(other)].kind == BoundaryKind::Periodic)) {
@@ -109,6 +111,7 @@ template <typename T> void Lattice<T>::set_solid(int i, int j, bool solid) {
   const std::size_t node = index(i, j);
   if (owner_[node] >= 0) return; // a disc covers it; the disc's shape wins
   kind_[node] = static_cast<std::uint8_t>(solid ? NodeKind::Wall : NodeKind::Fluid);
+  pores_dirty_ = true;
   if (!solid) set_node_equilibrium(i, j, params_.rho0, 0.0, 0.0);
   row_dirty_[static_cast<std::size_t>(j)] = 1;
   mask_dirty_ = true;
@@ -147,6 +150,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   dyy_sum_.push_back(0.0);
   dr_sum_.push_back(0.0);
   links_.emplace_back();
+  pores_dirty_ = true;
   // A new disc paints its whole interior, an inverse disc the whole lattice outside its circle;
   // later moves touch only a band around the surface.
   const double margin = d.inverse ? double(nx_ + ny_) : d.radius + 2.0;
@@ -197,6 +201,7 @@ template <typename T> void Lattice<T>::set_equilibrium(double rho, double ux, do
 template <typename T>
 void Lattice<T>::set_node_equilibrium(int i, int j, double rho, double ux, double uy) {
   const std::size_t node = index(i, j);
+  pores_dirty_ = true; // the node may no longer be at rest
   for (int a = 0; a < d2q9::q; ++a) f(a)[node] = d2q9::equilibrium<T>(a, T(rho), T(ux), T(uy));
   density_[node] = T(rho);
 }
@@ -207,6 +212,7 @@ template <typename T> void Lattice<T>::step(int n) {
   // periodic copies, sides); then one fused stream-collide pass over the fluid runs, in place
   // (AA pattern, which flips the layout f() presents); then the source term.
   for (int s = 0; s < n; ++s) {
+    if (pores_dirty_) find_closed_pores();
     move_discs();
     refresh_geometry();
     apply_disc_links();

@@ -15,7 +15,8 @@
 
 namespace hf::lbm {
 
-enum class NodeKind : std::uint8_t { Fluid = 0, Wall = 1, Particle = 2 };
+// ClosedPore: fluid left out of every pass until a connection opens (LatticeParams::skip_closed).
+enum class NodeKind : std::uint8_t { Fluid = 0, Wall = 1, Particle = 2, ClosedPore = 3 };
 
 // Health figures of the last step; a step that breaks them throws hf::RunError.
 struct Health {
@@ -76,6 +77,11 @@ public:
   void kind_field(std::vector<std::uint8_t>& kind) const;
   double total_mass() const; // sum of density over the fluid nodes
   std::int64_t fluid_nodes() const;
+  std::int64_t closed_pore_nodes() const;
+  // Fluid nodes the last step updated, from the runs (cheap, unlike fluid_nodes()); and how many
+  // closed-pore nodes have been opened so far.
+  std::int64_t active_nodes() const { return active_nodes_; }
+  std::int64_t opened_nodes() const { return opened_nodes_; }
 
   Health health() const { return health_; }
   double injected_mass() const { return injected_mass_; }
@@ -144,6 +150,10 @@ private:
   void build_mask_links();                                // geometry.cpp
   void rebuild_runs(int j);                               // geometry.cpp
   void refresh_geometry();                                // geometry.cpp
+  bool open_side_at(int i, int j) const;                  // closed_pores.cpp
+  bool at_rest(std::size_t node) const;                   // closed_pores.cpp
+  void find_closed_pores();                               // closed_pores.cpp
+  void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
   void apply_disc_links();                                // curved_boundary.cpp
   void apply_mask_links();                                // curved_boundary.cpp
   void apply_periodic();                                  // side_boundaries.cpp
@@ -165,6 +175,11 @@ private:
   std::vector<std::int32_t> owner_; // disc owning a Particle node, -1 otherwise
   std::vector<std::vector<Run>> runs_;
   std::vector<std::uint8_t> row_dirty_;
+  std::vector<std::int32_t> row_active_; // fluid nodes in each row's runs
+  std::int64_t active_nodes_ = 0;
+  bool pores_dirty_ = true;  // find the closed pores again before the next step
+  bool pores_found_ = false; // closed pores are in use: nodes a disc uncovers may join them
+  std::int64_t opened_nodes_ = 0;
   bool mask_dirty_ = true;
   std::array<SideBoundary, 4> sides_;
 

@@ -21,6 +21,10 @@ struct LatticeParams {
   double max_mach = 0.3;                      // a node faster than this (|u| / c_s) stops the run
   bool interpolated_walls = true;             // false: plain (staircase) bounce-back on disc links
   int threads = 0;                            // OpenMP threads, 0 = OpenMP's default
+  // Leave out fluid at rest that no source, open side or moving wall reaches (closed pores) until
+  // a connection opens; such fluid then starts again at rest at rho0. Discs that start moving
+  // later do not pump a closed pore: that is the approximation.
+  bool skip_closed = false;
 };
 
 enum class Side : std::uint8_t { Left, Right, Bottom, Top };

@@ -1,0 +1,120 @@
+// Closed pores (LatticeParams::skip_closed): fluid at rest that nothing can reach is left out of
+// every pass, the fluid outside evolves exactly as without skipping, and a pore opens (at rest at
+// rho0) as soon as a moving disc uncovers a node beside moving fluid.
+#include "hf/lbm/lattice.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace hf::lbm;
+
+constexpr int n = 48;
+constexpr int wall_column = 24;
+
+// A box open on the left (pressure side) and closed elsewhere, split by a solid column with a
+// two-node throat at j = 23, 24; the right half is a pocket reached only through the throat.
+Lattice<double> split_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0}) {
+  LatticeParams p;
+  p.nx = n;
+  p.ny = n;
+  p.tau = 0.8;
+  p.skip_closed = skip;
+  p.body_force = body_force;
+  Lattice<double> lat(p);
+  lat.set_boundary(Side::Left, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.01});
+  lat.set_boundary(Side::Right, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Bottom, {BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, {BoundaryKind::Wall});
+  for (int j = 0; j < n; ++j)
+    if (j != 23 && j != 24) lat.set_solid(wall_column, j, true);
+  return lat;
+}
+
+// The right half, closed by a disc in the throat.
+Lattice<double> plugged_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0}) {
+  Lattice<double> lat = split_box(skip, body_force);
+  Disc plug{wall_column + 0.5, 24.0, 0.0, 0.0, 0.0, 2.0};
+  plug.motion = Motion::Moving;
+  lat.add_disc(plug);
+  return lat;
+}
+
+// The pocket's fluid: the right half less the nodes the plug covers.
+int pocket_nodes(const Lattice<double>& lat) {
+  int count = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = wall_column + 1; i < n; ++i) count += lat.kind(i, j) != NodeKind::Particle;
+  return count;
+}
+
+double pocket_mean_density(const Lattice<double>& lat) {
+  double sum = 0.0;
+  for (int j = 0; j < n; ++j)
+    for (int i = wall_column + 1; i < n; ++i) sum += lat.density(i, j);
+  return sum / pocket_nodes(lat);
+}
+
+TEST(ClosedPores, APluggedPocketIsLeftOutAndTheRestIsUpdated) {
+  Lattice<double> lat = plugged_box(true);
+  lat.step(1);
+  EXPECT_EQ(lat.closed_pore_nodes(), pocket_nodes(lat));
+  EXPECT_EQ(lat.kind(wall_column + 5, 10), NodeKind::ClosedPore);
+  EXPECT_EQ(lat.kind(5, 10), NodeKind::Fluid);
+  EXPECT_EQ(lat.active_nodes(), lat.fluid_nodes());
+  Lattice<double> full = plugged_box(false);
+  full.step(1);
+  EXPECT_EQ(full.closed_pore_nodes(), 0);
+  EXPECT_EQ(lat.active_nodes() + pocket_nodes(lat), full.active_nodes());
+}
+
+TEST(ClosedPores, TheFluidOutsideEvolvesExactlyAsWithoutSkipping) {
+  Lattice<double> skip = plugged_box(true), full = plugged_box(false);
+  skip.step(300);
+  full.step(300);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < wall_column; ++i) {
+      if (skip.kind(i, j) != NodeKind::Fluid) continue;
+      EXPECT_EQ(skip.density(i, j), full.density(i, j)) << "node " << i << ", " << j;
+      EXPECT_EQ(skip.velocity(i, j)[0], full.velocity(i, j)[0]) << "node " << i << ", " << j;
+    }
+  // The pocket side of the plug holds fluid at rest at rho0: its gauge force is round-off.
+  EXPECT_NEAR(skip.force(0)[0], full.force(0)[0], 1e-14);
+}
+
+TEST(ClosedPores, UnpluggingOpensThePocketAndFluidFlowsIn) {
+  Lattice<double> lat = plugged_box(true);
+  lat.step(300);
+  ASSERT_EQ(lat.closed_pore_nodes(), pocket_nodes(lat));
+  Disc away = lat.disc(0);
+  away.x = 10.0; // out of the throat into the open half, in one jump
+  lat.update_disc(0, away);
+  lat.step(1);
+  EXPECT_EQ(lat.closed_pore_nodes(), 0);
+  EXPECT_GE(lat.opened_nodes(), pocket_nodes(lat));
+  // Opened at rest at rho0 = 1; the open side holds 1.01 and the fluid follows through the throat.
+  EXPECT_NEAR(pocket_mean_density(lat), 1.0, 1e-4);
+  lat.step(3000);
+  EXPECT_GT(pocket_mean_density(lat), 1.005);
+}
+
+TEST(ClosedPores, FluidNotAtRestOrUnderABodyForceIsNeverClosed) {
+  Lattice<double> moving = plugged_box(true);
+  moving.set_node_equilibrium(wall_column + 5, 10, 1.0, 1e-3, 0.0);
+  moving.step(1);
+  EXPECT_EQ(moving.closed_pore_nodes(), 0);
+  Lattice<double> forced = plugged_box(true, {1e-6, 0.0});
+  forced.step(1);
+  EXPECT_EQ(forced.closed_pore_nodes(), 0);
+}
+
+TEST(ClosedPores, AMovingPlugKeepsThePocketOpen) {
+  Lattice<double> lat = split_box(true);
+  Disc plug{wall_column + 0.5, 24.0, 0.0, 1e-4, 0.0, 2.0};
+  plug.motion = Motion::Moving;
+  lat.add_disc(plug);
+  lat.step(1);
+  EXPECT_EQ(lat.closed_pore_nodes(), 0);
+}
+
+} // namespace
