@@ -139,28 +139,29 @@ public:
     lat_->reset_forces();
     lat_->step(int(steps_per_window_));
     const UnitConverter& u = *case_.units;
-    const std::size_t n = radius_.size();
-    forces_.index.resize(n);
-    forces_.force.resize(2 * n);
-    forces_.torque.resize(n);
-    forces_.drag.resize(2 * n);
+    // Only the particles that felt the fluid go back; the others have no fluid force (PROTOCOL.md).
+    forces_.index.clear();
+    forces_.force.clear();
+    forces_.torque.clear();
+    forces_.drag.clear();
     // Drag to model units: force per velocity and torque per angular velocity.
     const double per_velocity = u.dt() / u.dx(), per_rate = u.dt();
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < radius_.size(); ++i) {
       const int k = first_particle_ + int(i);
+      if (!lat_->felt_fluid(k)) continue;
       const auto f = lat_->force(k);
       const auto d = lat_->drag(k);
-      forces_.index[i] = std::uint32_t(i);
-      forces_.force[2 * i] = u.force_to_model(f[0]);
-      forces_.force[2 * i + 1] = u.force_to_model(f[1]);
-      forces_.torque[i] = u.torque_to_model(lat_->torque(k));
-      forces_.drag[2 * i] = u.force_to_model(d[0]) * per_velocity;
-      forces_.drag[2 * i + 1] = u.torque_to_model(d[1]) * per_rate;
+      forces_.index.push_back(std::uint32_t(i));
+      forces_.force.insert(forces_.force.end(), {u.force_to_model(f[0]), u.force_to_model(f[1])});
+      forces_.torque.push_back(u.torque_to_model(lat_->torque(k)));
+      forces_.drag.insert(forces_.drag.end(), {u.force_to_model(d[0]) * per_velocity,
+                                               u.torque_to_model(d[1]) * per_rate});
     }
     cp::Message r = cp::to_message(forces_, cp::MessageType::Result, m.window);
     r.set("t", double(lat_->time_step()) * u.dt());
     r.set("steps", std::int64_t(lat_->time_step()));
     r.set("max_mach", lat_->health().max_mach);
+    r.set("active_nodes", lat_->active_nodes());
     if (case_.injection.mode != InjectionMode::None) {
       r.set("borehole_pressure",
             u.pressure_to_model(lat_->region_pressure() - d2q9::cs2 * case_.params.rho0));
@@ -170,9 +171,14 @@ public:
   }
 
   std::string output(std::uint64_t, double t, std::int64_t index) override {
-    std::vector<double> f;
-    for (std::size_t i = 0; i < forces_.size(); ++i)
-      f.insert(f.end(), {forces_.force[2 * i], forces_.force[2 * i + 1], forces_.torque[i]});
+    // Every particle's force and torque, zero for those that felt no fluid.
+    std::vector<double> f(3 * radius_.size(), 0.0);
+    for (std::size_t k = 0; k < forces_.size(); ++k) {
+      const std::size_t i = forces_.index[k];
+      f[3 * i] = forces_.force[2 * k];
+      f[3 * i + 1] = forces_.force[2 * k + 1];
+      f[3 * i + 2] = forces_.torque[k];
+    }
     return out_->write(*lat_, index, t, f);
   }
 

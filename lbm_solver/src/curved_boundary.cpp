@@ -23,6 +23,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
     const std::vector<Link>& links = links_[k];
+    if (!links.empty()) pfelt_[k] = 1;
     // The disc's shift since its links were built: the cut points move, the links stay.
     double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
     if (periodic_x()) sx -= nx_ * std::round(sx / nx_);

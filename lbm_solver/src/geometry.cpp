@@ -110,6 +110,7 @@ template <typename T> void Lattice<T>::paint_disc(int k, double margin, bool acc
         node_moments(node, rho, ux, uy);
         fx_sum_[k] += rho * ux;
         fy_sum_[k] += rho * uy;
+        pfelt_[k] = 1;
         t_sum_[k] += rx * rho * uy - ry * rho * ux;
       }
       kind_[node] = particle;
@@ -253,6 +254,7 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
     if (account) {
       fx_sum_[k] -= rho * ux;
       fy_sum_[k] -= rho * uy;
+      pfelt_[k] = 1;
       t_sum_[k] -= rx * rho * uy - ry * rho * ux;
     }
     // With closed pores in use a fresh node comes in closed and opens only beside moving fluid.

@@ -145,6 +145,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   fx_sum_.push_back(0.0);
   fy_sum_.push_back(0.0);
   t_sum_.push_back(0.0);
+  pfelt_.push_back(0);
   dxx_sum_.push_back(0.0);
   dxy_sum_.push_back(0.0);
   dyy_sum_.push_back(0.0);
@@ -249,6 +250,7 @@ template <typename T> void Lattice<T>::reset_forces() {
   std::fill(fx_sum_.begin(), fx_sum_.end(), 0.0);
   std::fill(fy_sum_.begin(), fy_sum_.end(), 0.0);
   std::fill(t_sum_.begin(), t_sum_.end(), 0.0);
+  std::fill(pfelt_.begin(), pfelt_.end(), 0);
   std::fill(dxx_sum_.begin(), dxx_sum_.end(), 0.0);
   std::fill(dxy_sum_.begin(), dxy_sum_.end(), 0.0);
   std::fill(dyy_sum_.begin(), dyy_sum_.end(), 0.0);

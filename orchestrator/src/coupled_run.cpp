@@ -183,6 +183,7 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
           refuse(role,
                  "sent forces for particle " + std::to_string(i) + " of " + std::to_string(n));
       health_.update_lbm(m);
+      health_.particles_from_lbm = std::int64_t(forces_.size());
     } else {
       cp::kinematics_from(m, kinematics_);
       if (kinematics_.size() != n)
@@ -323,6 +324,7 @@ void CoupledRun::window_serial(std::int64_t k) {
   auto t0 = Clock::now();
   Message step = cp::to_message(kinematics_, MessageType::Step, k);
   step.set("t", t);
+  health_.particles_to_lbm = std::int64_t(kinematics_.size());
   send("lbm", std::move(step));
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
@@ -344,6 +346,7 @@ void CoupledRun::window_parallel(std::int64_t k) {
   const auto t0 = Clock::now();
   Message step = cp::to_message(kinematics_, MessageType::Step, k);
   step.set("t", t);
+  health_.particles_to_lbm = std::int64_t(kinematics_.size());
   send("lbm", std::move(step));
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);

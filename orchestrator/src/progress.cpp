@@ -36,6 +36,7 @@ void Health::update_lbm(const cp::Message& r) {
   borehole_pressure = optional_number(r, "borehole_pressure", borehole_pressure);
   injected_mass = optional_number(r, "injected_mass", injected_mass);
   lbm_compute_s = optional_number(r, "compute_s", 0);
+  active_nodes = std::int64_t(optional_number(r, "active_nodes", -1));
 }
 
 void Health::update_dem(const cp::Message& r) {
@@ -47,7 +48,8 @@ void Health::update_dem(const cp::Message& r) {
 SeriesFile::SeriesFile(const std::string& path) : file_(std::fopen(path.c_str(), "w")) {
   if (!file_) throw RunError(path + ": cannot create the series file");
   std::fprintf(
-      file_, "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy\n");
+      file_, "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
+             "lbm_active_nodes,particles_to_lbm,particles_from_lbm\n");
 }
 
 SeriesFile::~SeriesFile() {
@@ -55,9 +57,11 @@ SeriesFile::~SeriesFile() {
 }
 
 void SeriesFile::add(std::int64_t window, double t, const Health& h) {
-  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g\n", static_cast<long long>(window), t,
-               static_cast<long long>(h.broken_bonds), h.borehole_pressure, h.injected_mass,
-               h.max_mach, h.kinetic_energy);
+  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g,%lld,%lld,%lld\n",
+               static_cast<long long>(window), t, static_cast<long long>(h.broken_bonds),
+               h.borehole_pressure, h.injected_mass, h.max_mach, h.kinetic_energy,
+               static_cast<long long>(h.active_nodes), static_cast<long long>(h.particles_to_lbm),
+               static_cast<long long>(h.particles_from_lbm));
 }
 
 void SeriesFile::flush() {

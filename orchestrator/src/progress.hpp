@@ -13,6 +13,9 @@ struct Health {
   std::int64_t broken_bonds = 0;
   double kinetic_energy = 0;
   double lbm_compute_s = 0, dem_compute_s = 0; // of the last window
+  // The work and the exchange of the last window: fluid nodes the LBM updated (-1 if it does not
+  // say), and the particles whose state went to the LBM and whose forces came back.
+  std::int64_t active_nodes = -1, particles_to_lbm = 0, particles_from_lbm = 0;
   void update_lbm(const cp::Message& result);
   void update_dem(const cp::Message& result);
 };

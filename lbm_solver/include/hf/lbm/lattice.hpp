@@ -62,6 +62,9 @@ public:
   // eigenvalue of the 2x2 response) and dT = -D_r domega, averaged like the force. A coupled DEM
   // integrates that drag implicitly (PROTOCOL.md, drag).
   std::array<double, 2> drag(int k) const;
+  // Whether disc k felt the fluid since reset_forces(): it had a boundary link, or covered or
+  // released fluid. A disc that did not has zero force, torque and drag.
+  bool felt_fluid(int k) const { return pfelt_[k] != 0; }
   void reset_forces();
   std::int64_t force_steps() const { return force_steps_; }
 
@@ -191,6 +194,7 @@ private:
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
+  std::vector<std::uint8_t> pfelt_; // see felt_fluid()
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
