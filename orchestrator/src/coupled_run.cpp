@@ -6,6 +6,7 @@
 #include "hf/cp/typed.hpp"
 #include "hf/errors.hpp"
 #include "hf/xdmf.hpp"
+#include "kinematics_filter.hpp"
 #include "progress.hpp"
 #include "run_summary.hpp"
 #include "solver_process.hpp"
@@ -79,6 +80,7 @@ private:
   double dt_dem_stable_ = 0;
   std::int64_t window_ = -1;
   cp::Kinematics kinematics_;
+  KinematicsFilter to_lbm_; // which of kinematics_ the LBM gets each window
   cp::Forces forces_;
   Health health_;
   Timings timings_;
@@ -184,6 +186,7 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
                  "sent forces for particle " + std::to_string(i) + " of " + std::to_string(n));
       health_.update_lbm(m);
       health_.particles_from_lbm = std::int64_t(forces_.size());
+      to_lbm_.felt(forces_);
     } else {
       cp::kinematics_from(m, kinematics_);
       if (kinematics_.size() != n)
@@ -310,6 +313,10 @@ void CoupledRun::exchange_static() {
   kinematics_.x = set.x;
   kinematics_.v = set.v;
   kinematics_.omega = set.omega;
+  // The tolerance needs the LBM's lattice spacing; an LBM that does not report it gets every
+  // particle every window.
+  const auto dx = derived_.find("lbm.dx");
+  to_lbm_.reset(kinematics_, dx == derived_.end() ? 0.0 : cfg_.move_tolerance * std::stod(dx->second));
   send("lbm", std::move(s));
   expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);
   print_lines(std::cout, "orchestrator: " + std::to_string(set.size()) + " particles");
@@ -322,9 +329,10 @@ double CoupledRun::window_time(std::int64_t windows_done) const {
 void CoupledRun::window_serial(std::int64_t k) {
   const double t = window_time(k);
   auto t0 = Clock::now();
-  Message step = cp::to_message(kinematics_, MessageType::Step, k);
+  const cp::Kinematics& sent = to_lbm_.select(kinematics_);
+  Message step = cp::to_message(sent, MessageType::Step, k);
   step.set("t", t);
-  health_.particles_to_lbm = std::int64_t(kinematics_.size());
+  health_.particles_to_lbm = std::int64_t(sent.size());
   send("lbm", std::move(step));
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
@@ -344,9 +352,10 @@ void CoupledRun::window_serial(std::int64_t k) {
 void CoupledRun::window_parallel(std::int64_t k) {
   const double t = window_time(k);
   const auto t0 = Clock::now();
-  Message step = cp::to_message(kinematics_, MessageType::Step, k);
+  const cp::Kinematics& sent = to_lbm_.select(kinematics_);
+  Message step = cp::to_message(sent, MessageType::Step, k);
   step.set("t", t);
-  health_.particles_to_lbm = std::int64_t(kinematics_.size());
+  health_.particles_to_lbm = std::int64_t(sent.size());
   send("lbm", std::move(step));
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);

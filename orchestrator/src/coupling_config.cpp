@@ -23,6 +23,11 @@ Schema coupling_schema() {
           .def("30.0")
           .above(0),
       Param::real("progress_interval", "s", "wall time between progress lines").def("2.0").above(0),
+      Param::real("move_tolerance", "lattice spacings",
+                  "a particle that felt no fluid in the last window goes to the LBM only once it "
+                  "has moved this far since it last went; 0 sends every particle every window")
+          .def("0.01")
+          .at_least(0),
       Param::text("endpoint",
                   "where the orchestrator binds: empty for an ipc:// socket in /tmp, or "
                   "tcp://HOST:PORT (needed with --attach)")
@@ -55,6 +60,7 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   cfg.step_deadline_s = s.real("step_deadline");
   cfg.connect_deadline_s = s.real("connect_deadline");
   cfg.progress_interval_s = s.real("progress_interval");
+  cfg.move_tolerance = s.real("move_tolerance");
   cfg.endpoint = s.text("endpoint");
   if (!cfg.endpoint.empty() && cfg.endpoint.rfind("tcp://", 0) != 0 &&
       cfg.endpoint.rfind("ipc://", 0) != 0)
