@@ -1,12 +1,16 @@
 // Closed pores: fluid at rest that no source, open side or moving wall can reach (the pores of an
-// intact rock) is left out of every pass until a connection opens. Such fluid stays exactly at
-// rest at the reference density if it were updated, so skipping it changes nothing; the grains'
-// own motion does not pump a closed pore (the one approximation, see LatticeParams::skip_closed).
+// intact rock) is left out of every pass until a connection opens. Each such pore is lumped into
+// one volume of fluid at rest, whose density is its mass over its volume and whose volume follows
+// the discs around it: the grains still squeeze and stretch it, and it pushes back on them with
+// its pressure, at the cost of a few operations per disc instead of a lattice update per node.
 #include "hf/lbm/lattice.hpp"
+
+#include "hf/errors.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace hf::lbm {
 
@@ -39,6 +43,17 @@ template <typename T> void Lattice<T>::find_closed_pores() {
   // Under a body force no fluid is at rest at uniform density.
   const bool allowed =
       params_.skip_closed && params_.body_force[0] == 0.0 && params_.body_force[1] == 0.0;
+  // Pores found before start again as fluid at rest at their own density.
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const std::size_t node = index(i, j);
+      if (kind_[node] != closed) continue;
+      write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
+      kind_[node] = fluid;
+      row_dirty_[static_cast<std::size_t>(j)] = 1;
+    }
+  std::fill(pore_of_.begin(), pore_of_.end(), -1);
+  pores_.clear();
   std::vector<std::uint8_t> source(n_, 0);
   if (injection_.mode != InjectionMode::None)
     for (const std::int32_t node : region_) source[static_cast<std::size_t>(node)] = 1;
@@ -47,7 +62,7 @@ template <typename T> void Lattice<T>::find_closed_pores() {
   for (int j0 = 0; j0 < ny_; ++j0)
     for (int i0 = 0; i0 < nx_; ++i0) {
       const std::size_t start = index(i0, j0);
-      if (seen[start] || (kind_[start] != fluid && kind_[start] != closed)) continue;
+      if (seen[start] || kind_[start] != fluid) continue;
       // Flood the connected fluid (the nine velocities link a node to its eight neighbours).
       component.clear();
       stack.assign(1, start);
@@ -66,22 +81,83 @@ template <typename T> void Lattice<T>::find_closed_pores() {
             const int m = owner_[nb];
             open = open || pvx_[m] != 0.0 || pvy_[m] != 0.0 || pomega_[m] != 0.0;
           }
-          if (seen[nb] || (k != fluid && k != closed)) continue;
+          if (seen[nb] || k != fluid) continue;
           seen[nb] = 1;
           stack.push_back(nb);
         }
       }
+      if (open) continue;
+      const auto pore = static_cast<std::int32_t>(pores_.size());
+      double mass = 0.0;
       for (const std::size_t node : component) {
-        const std::uint8_t k = open ? fluid : closed;
-        if (kind_[node] == k) continue;
-        if (k == fluid) set_node_equilibrium(column(node), row(node), params_.rho0, 0.0, 0.0);
-        kind_[node] = k;
+        double rho, ux, uy;
+        node_moments(node, rho, ux, uy);
+        mass += rho;
+        kind_[node] = closed;
+        pore_of_[node] = pore;
         row_dirty_[static_cast<std::size_t>(row(node))] = 1;
       }
+      pores_.push_back(Pore{double(component.size()), mass});
     }
   std::fill(pdirty_.begin(), pdirty_.end(), 1);
   pores_found_ = allowed;
   pores_dirty_ = false; // last: the equilibria written above do not ask for another search
+}
+
+template <typename T> void Lattice<T>::add_pore_face(int k, int i, int j, std::size_t node) {
+  using namespace d2q9;
+  const std::int32_t pore = pore_of_[node];
+  auto face = std::find_if(pore_faces_[k].begin(), pore_faces_[k].end(),
+                           [pore](const PoreFace& f) { return f.pore == pore; });
+  for (int a = 1; a < q; ++a) {
+    if (owner_[wrapped(i + ex[a], j + ey[a])] != k) continue;
+    if (face == pore_faces_[k].end()) {
+      pore_faces_[k].push_back(PoreFace{pore, 0.0, 0.0});
+      face = pore_faces_[k].end() - 1;
+    }
+    face->gx += 2.0 * w[a] * ex[a];
+    face->gy += 2.0 * w[a] * ey[a];
+  }
+}
+
+template <typename T> void Lattice<T>::displace_pores(int k, double dx, double dy) {
+  // The face points from the pore into the disc: a disc moving into the pore shrinks it.
+  for (const PoreFace& f : pore_faces_[k])
+    pores_[static_cast<std::size_t>(f.pore)].volume += (dx * f.gx + dy * f.gy) / d2q9::cs2;
+}
+
+template <typename T> void Lattice<T>::open_pores_beside(int k) {
+  // The lumped volume follows small motions only; a jump opens the pores, at their density.
+  for (const PoreFace& f : pore_faces_[k])
+    for (int j = 0; j < ny_; ++j)
+      for (int i = 0; i < nx_; ++i) {
+        const std::size_t node = index(i, j);
+        if (kind_[node] != closed || pore_of_[node] != f.pore) continue;
+        write_equilibrium(node, pore_density(f.pore), 0.0, 0.0);
+        kind_[node] = fluid;
+        pore_of_[node] = -1;
+        row_dirty_[static_cast<std::size_t>(j)] = 1;
+        changed_.push_back(static_cast<std::int32_t>(node));
+        ++opened_nodes_;
+      }
+  pore_faces_[k].clear();
+}
+
+template <typename T> void Lattice<T>::apply_pore_pressure() {
+  if (pores_.empty()) return;
+  const int nd = disc_count();
+  for (int k = 0; k < nd; ++k)
+    for (const PoreFace& f : pore_faces_[k]) {
+      const Pore& p = pores_[static_cast<std::size_t>(f.pore)];
+      if (!(p.volume > 0.0))
+        throw RunError("lbm: a closed pore beside disc " + std::to_string(k) +
+                       " was squeezed shut at step " + std::to_string(step_) +
+                       "; switch skip_closed_pores off or refine the lattice");
+      const double gauge = p.mass / p.volume - params_.rho0;
+      fx_sum_[k] += gauge * f.gx;
+      fy_sum_[k] += gauge * f.gy;
+      pfelt_[k] = 1;
+    }
 }
 
 template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t>& fresh) {
@@ -101,9 +177,10 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
       const std::size_t node = stack.back();
       stack.pop_back();
       const int i = column(node), j = row(node);
-      // A closed pore held fluid at rest at the reference density; a fresh node keeps its refill.
+      // A pore's fluid starts moving at rest at the pore's density; a fresh node keeps its refill.
       if (!std::binary_search(fresh.begin(), fresh.end(), static_cast<std::int32_t>(node)))
-        set_node_equilibrium(i, j, params_.rho0, 0.0, 0.0);
+        write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
+      pore_of_[node] = -1;
       row_dirty_[static_cast<std::size_t>(j)] = 1;
       changed_.push_back(static_cast<std::int32_t>(node));
       ++opened_nodes_;
@@ -114,6 +191,67 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
         stack.push_back(nb);
       }
     }
+  }
+  join_pores(fresh);
+}
+
+template <typename T> void Lattice<T>::join_pores(const std::vector<std::int32_t>& fresh) {
+  using namespace d2q9;
+  // A fresh node that stayed closed joins the pores beside it (merging them if it links two), or
+  // with its fresh neighbours makes a new pore. Its volume is already in the pore it joins: the
+  // disc that uncovered it gave it by moving away.
+  std::vector<std::size_t> group, stack;
+  std::vector<std::int32_t> beside;
+  for (const std::int32_t start : fresh) {
+    const auto s = static_cast<std::size_t>(start);
+    if (kind_[s] != closed || pore_of_[s] != -1) continue;
+    group.clear();
+    beside.clear();
+    stack.assign(1, s);
+    pore_of_[s] = -2; // in this group
+    while (!stack.empty()) {
+      const std::size_t node = stack.back();
+      stack.pop_back();
+      group.push_back(node);
+      for (int a = 1; a < q; ++a) {
+        const std::size_t nb = wrapped(column(node) + ex[a], row(node) + ey[a]);
+        if (kind_[nb] != closed || pore_of_[nb] == -2) continue;
+        if (pore_of_[nb] >= 0) {
+          if (std::find(beside.begin(), beside.end(), pore_of_[nb]) == beside.end())
+            beside.push_back(pore_of_[nb]);
+          continue;
+        }
+        pore_of_[nb] = -2;
+        stack.push_back(nb);
+      }
+    }
+    std::int32_t pore;
+    if (beside.empty()) {
+      pore = static_cast<std::int32_t>(pores_.size());
+      double mass = 0.0;
+      for (const std::size_t node : group) {
+        double rho, ux, uy;
+        node_moments(node, rho, ux, uy);
+        mass += rho;
+      }
+      pores_.push_back(Pore{double(group.size()), mass});
+    } else {
+      pore = beside[0];
+      for (std::size_t b = 1; b < beside.size(); ++b) {
+        Pore& other = pores_[static_cast<std::size_t>(beside[b])];
+        pores_[static_cast<std::size_t>(pore)].volume += other.volume;
+        pores_[static_cast<std::size_t>(pore)].mass += other.mass;
+        other = Pore{1.0, params_.rho0}; // emptied: no face will point at it again
+        for (int j = 0; j < ny_; ++j)
+          for (int i = 0; i < nx_; ++i) {
+            const std::size_t node = index(i, j);
+            if (kind_[node] != closed || pore_of_[node] != beside[b]) continue;
+            pore_of_[node] = pore;
+            changed_.push_back(static_cast<std::int32_t>(node));
+          }
+      }
+    }
+    for (const std::size_t node : group) pore_of_[node] = pore;
   }
 }
 
@@ -131,6 +269,16 @@ template bool Lattice<double>::at_rest(std::size_t) const;
 template void Lattice<float>::find_closed_pores();
 template void Lattice<double>::find_closed_pores();
 template void Lattice<float>::open_pores(const std::vector<std::int32_t>&);
+template void Lattice<float>::join_pores(const std::vector<std::int32_t>&);
+template void Lattice<double>::join_pores(const std::vector<std::int32_t>&);
+template void Lattice<float>::add_pore_face(int, int, int, std::size_t);
+template void Lattice<double>::add_pore_face(int, int, int, std::size_t);
+template void Lattice<float>::apply_pore_pressure();
+template void Lattice<float>::open_pores_beside(int);
+template void Lattice<double>::open_pores_beside(int);
+template void Lattice<float>::displace_pores(int, double, double);
+template void Lattice<double>::displace_pores(int, double, double);
+template void Lattice<double>::apply_pore_pressure();
 template void Lattice<double>::open_pores(const std::vector<std::int32_t>&);
 template std::int64_t Lattice<float>::closed_pore_nodes() const;
 template std::int64_t Lattice<double>::closed_pore_nodes() const;

@@ -17,6 +17,7 @@ namespace {
 constexpr auto fluid = static_cast<std::uint8_t>(NodeKind::Fluid);
 constexpr auto wall = static_cast<std::uint8_t>(NodeKind::Wall);
 constexpr auto particle = static_cast<std::uint8_t>(NodeKind::Particle);
+constexpr auto closed = static_cast<std::uint8_t>(NodeKind::ClosedPore);
 
 // Index range [lo, hi] of the one period of an axis nearest to centre c (nodes at k + 1/2), or
 // the domain itself when the axis is not periodic.
@@ -74,6 +75,7 @@ template <typename T> void Lattice<T>::move_discs() {
     if (!pmoving_[k] || (pvx_[k] == 0.0 && pvy_[k] == 0.0)) continue;
     px_[k] += pvx_[k];
     py_[k] += pvy_[k];
+    displace_pores(k, pvx_[k], pvy_[k]);
     if (periodic_x()) px_[k] -= nx_ * std::floor(px_[k] / nx_);
     if (periodic_y()) py_[k] -= ny_ * std::floor(py_[k] / ny_);
     if (px_[k] < 0.0 || px_[k] > nx_ || py_[k] < 0.0 || py_[k] > ny_)
@@ -259,7 +261,10 @@ template <typename T> void Lattice<T>::settle_released(bool account) {
     }
     // With closed pores in use a fresh node comes in closed and opens only beside moving fluid.
     kind_[node] = pores_found_ ? static_cast<std::uint8_t>(NodeKind::ClosedPore) : fluid;
-    if (pores_found_) fresh.push_back(static_cast<std::int32_t>(node));
+    if (pores_found_) {
+      fresh.push_back(static_cast<std::int32_t>(node));
+      pore_of_[node] = -1;
+    }
     row_dirty_[static_cast<std::size_t>(j)] = 1;
   }
   released_.clear();
@@ -284,7 +289,13 @@ template <typename T> void Lattice<T>::build_links(int k) {
                         py_[k] - reach > 0 && py_[k] + reach < ny_;
   std::ptrdiff_t offset[q];
   for (int a = 0; a < q; ++a) offset[a] = ey[a] * static_cast<std::ptrdiff_t>(stride_) + ex[a];
+  std::vector<PoreFace>& faces = pore_faces_[k];
+  faces.clear();
   for_band(k, r - 2.0, r + 2.0, [&](int i, int j, std::size_t node) {
+    if (kind_[node] == closed) {
+      add_pore_face(k, i, j, node);
+      return;
+    }
     if (kind_[node] != fluid) return;
     const double fx = i + 0.5 - px_[k], fy = j + 0.5 - py_[k];
     for (int a = 1; a < q; ++a) {

@@ -75,6 +75,7 @@ Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.n
   density_ = AlignedBuffer<T>(n_);
   kind_.assign(n_, static_cast<std::uint8_t>(NodeKind::Wall));
   owner_.assign(n_, -1);
+  pore_of_.assign(n_, -1);
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) kind_[index(i, j)] = static_cast<std::uint8_t>(NodeKind::Fluid);
   runs_.resize(static_cast<std::size_t>(ny_));
@@ -151,6 +152,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   dyy_sum_.push_back(0.0);
   dr_sum_.push_back(0.0);
   links_.emplace_back();
+  pore_faces_.emplace_back();
   pores_dirty_ = true;
   // A new disc paints its whole interior, an inverse disc the whole lattice outside its circle;
   // later moves touch only a band around the surface.
@@ -175,6 +177,10 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
   pomega_[k] = d.omega;
   pmoving_[k] = d.motion == Motion::Moving ? 1 : 0;
   if (jump > 0.0) {
+    if (jump <= max_pore_jump)
+      displace_pores(k, d.x - px_[k], d.y - py_[k]);
+    else
+      open_pores_beside(k);
     px_[k] = d.x;
     py_[k] = d.y;
     pr_[k] = d.radius;
@@ -201,8 +207,12 @@ template <typename T> void Lattice<T>::set_equilibrium(double rho, double ux, do
 
 template <typename T>
 void Lattice<T>::set_node_equilibrium(int i, int j, double rho, double ux, double uy) {
-  const std::size_t node = index(i, j);
   pores_dirty_ = true; // the node may no longer be at rest
+  write_equilibrium(index(i, j), rho, ux, uy);
+}
+
+template <typename T>
+void Lattice<T>::write_equilibrium(std::size_t node, double rho, double ux, double uy) {
   for (int a = 0; a < d2q9::q; ++a) f(a)[node] = d2q9::equilibrium<T>(a, T(rho), T(ux), T(uy));
   density_[node] = T(rho);
 }
@@ -217,6 +227,7 @@ template <typename T> void Lattice<T>::step(int n) {
     move_discs();
     refresh_geometry();
     apply_disc_links();
+    apply_pore_pressure();
     apply_mask_links();
     apply_periodic();
     for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
@@ -276,6 +287,8 @@ void Lattice<T>::node_moments(std::size_t node, double& rho, double& ux, double&
 
 template <typename T> double Lattice<T>::density(int i, int j) const {
   const std::size_t node = index(i, j);
+  if (kind_[node] == static_cast<std::uint8_t>(NodeKind::ClosedPore))
+    return pore_density(pore_of_[node]);
   if (kind_[node] != static_cast<std::uint8_t>(NodeKind::Fluid)) return params_.rho0;
   double rho, ux, uy;
   node_moments(node, rho, ux, uy);

@@ -118,3 +118,28 @@ TEST(ClosedPores, AMovingPlugKeepsThePocketOpen) {
 }
 
 } // namespace
+
+// Squeezing: the plug pushed slowly (1e-3 per step, half a node in all) into the pocket compresses
+// it. The lumped pore and the full lattice agree on the rise of the pocket's mean density within
+// 2 % (measured 0.8 %) and on the force on the plug within 15 % (measured 13 %): the lattice adds
+// the moving-wall term of the links on the pocket side, which the lumped pore, at rest, has not.
+TEST(ClosedPores, ALumpedPoreSqueezesLikeTheLattice) {
+  auto squeeze = [](bool skip, double& density, double& force) {
+    Lattice<double> lat = plugged_box(skip);
+    lat.step(1);
+    Disc plug = lat.disc(0);
+    plug.vx = 1e-3;
+    lat.update_disc(0, plug);
+    lat.step(500);
+    lat.reset_forces();
+    lat.step(100);
+    density = pocket_mean_density(lat);
+    force = lat.force(0)[0];
+  };
+  double rho_lumped, f_lumped, rho_full, f_full;
+  squeeze(true, rho_lumped, f_lumped);
+  squeeze(false, rho_full, f_full);
+  EXPECT_GT(rho_full - 1.0, 5e-3); // the squeeze is real
+  EXPECT_NEAR((rho_lumped - 1.0) / (rho_full - 1.0), 1.0, 0.02);
+  EXPECT_NEAR(f_lumped / f_full, 1.0, 0.15);
+}

@@ -31,6 +31,9 @@ public:
   static constexpr std::int64_t min_parallel_nodes = 1 << 15;
   static constexpr int min_parallel_discs = 16;
   static constexpr std::size_t min_parallel_links = 1 << 13;
+  // A disc that jumps further than this (update_disc) opens the closed pores beside it: their
+  // lumped volume follows small motions only.
+  static constexpr double max_pore_jump = 0.5;
 
   explicit Lattice(const LatticeParams& params);
 
@@ -81,6 +84,8 @@ public:
   double total_mass() const; // sum of density over the fluid nodes
   std::int64_t fluid_nodes() const;
   std::int64_t closed_pore_nodes() const;
+  // Closed pores found so far (opened ones included) and the density of the one at node (i, j).
+  int pore_count() const { return static_cast<int>(pores_.size()); }
   // Fluid nodes the last step updated, from the runs (cheap, unlike fluid_nodes()); and how many
   // closed-pore nodes have been opened so far.
   std::int64_t active_nodes() const { return active_nodes_; }
@@ -105,6 +110,17 @@ private:
     std::int32_t node, target, far;
     std::uint8_t dir, interpolated;
     double ox, oy, delta;
+  };
+  // A closed pore, lumped: fluid at rest at one density, mass over volume, whose volume follows
+  // the discs that bound it; a disc's face on it is sum 2 w_a e_a over the links from the pore's
+  // nodes into the disc, so the pore pushes it with (rho - rho0) face, the force its links would
+  // give at that uniform density, and the disc's motion v changes the volume by v . face / c_s^2.
+  struct Pore {
+    double volume, mass;
+  };
+  struct PoreFace {
+    std::int32_t pore;
+    double gx, gy;
   };
   struct MaskLinks {
     std::vector<std::int32_t> node, target;
@@ -134,6 +150,9 @@ private:
   // Padded index of (i, j) after periodic wrapping; a ghost node where the side is not periodic.
   std::size_t wrapped(int i, int j) const;
   void node_moments(std::size_t node, double& rho, double& ux, double& uy) const;
+  // Equilibrium at (rho, ux, uy) on one node, as set_node_equilibrium without asking for a new
+  // search for closed pores.
+  void write_equilibrium(std::size_t node, double rho, double ux, double uy);
   int threads() const; // OpenMP threads for the parallel loops
   // Visit the in-domain nodes whose centre lies between radii r_in and r_out of disc k (nearest
   // periodic image), as fn(i, j, node) with i, j unwrapped around the disc centre.
@@ -156,6 +175,16 @@ private:
   bool open_side_at(int i, int j) const;                  // closed_pores.cpp
   bool at_rest(std::size_t node) const;                   // closed_pores.cpp
   void find_closed_pores();                               // closed_pores.cpp
+  void add_pore_face(int k, int i, int j, std::size_t node); // closed_pores.cpp
+  void apply_pore_pressure();                             // closed_pores.cpp
+  void displace_pores(int k, double dx, double dy);       // closed_pores.cpp
+  void open_pores_beside(int k);                          // closed_pores.cpp
+  void join_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp
+  double pore_density(std::int32_t pore) const {
+    return pore >= 0 ? pores_[static_cast<std::size_t>(pore)].mass /
+                           pores_[static_cast<std::size_t>(pore)].volume
+                     : params_.rho0;
+  }
   void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
   void apply_disc_links();                                // curved_boundary.cpp
   void apply_mask_links();                                // curved_boundary.cpp
@@ -183,6 +212,9 @@ private:
   bool pores_dirty_ = true;  // find the closed pores again before the next step
   bool pores_found_ = false; // closed pores are in use: nodes a disc uncovers may join them
   std::int64_t opened_nodes_ = 0;
+  std::vector<std::int32_t> pore_of_; // pore of a ClosedPore node, -1 otherwise
+  std::vector<Pore> pores_;
+  std::vector<std::vector<PoreFace>> pore_faces_; // per disc
   bool mask_dirty_ = true;
   std::array<SideBoundary, 4> sides_;
 
