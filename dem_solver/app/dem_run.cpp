@@ -124,6 +124,10 @@ cp::ParticleSet DemParticipant::particles() {
     s.v.push_back(p.vx[i]), s.v.push_back(p.vy[i]);
     s.omega.push_back(p.omega[i]);
   }
+  // The LBM starts from this state: the first "moved" is measured from it.
+  initial_.index.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) initial_.index[i] = std::uint32_t(i);
+  initial_.x = s.x, initial_.v = s.v, initial_.omega = s.omega;
   return s;
 }
 
@@ -172,7 +176,15 @@ cp::Message DemParticipant::step(const cp::Message& m) {
     kin_.omega[i] = p.omega[i];
     kinetic += 0.5 * p.m[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]);
   }
-  cp::Message r = cp::to_message(kin_, cp::MessageType::Result, m.window);
+  // Asked for the moved ones only: those that felt the fluid, and those that moved further.
+  const cp::Kinematics* sent = &kin_;
+  if (m.meta.count("send_moved")) {
+    if (!filter_set_) to_orchestrator_.reset(initial_, m.number("send_moved"));
+    filter_set_ = true;
+    if (m.meta.count("forces_window")) to_orchestrator_.felt(forces_);
+    sent = &to_orchestrator_.select(kin_);
+  }
+  cp::Message r = cp::to_message(*sent, cp::MessageType::Result, m.window);
   r.set("t", sys.time());
   r.set("steps", std::int64_t(sys.step_count()));
   r.set("broken_bonds", std::int64_t(sys.broken_bonds()));

@@ -3,6 +3,7 @@
 #pragma once
 #include "dem_case.hpp"
 #include "dem_output.hpp"
+#include "hf/cp/kinematics_filter.hpp"
 #include "hf/cp/participant.hpp"
 #include <memory>
 
@@ -40,6 +41,10 @@ private:
   cp::Forces forces_;
   WindowStart starts_[2];
   cp::Kinematics kin_;
+  // What of kin_ goes back when the orchestrator asks for the moved ones only (`send_moved`).
+  cp::KinematicsFilter to_orchestrator_;
+  cp::Kinematics initial_; // the state sent in STATIC
+  bool filter_set_ = false;
 };
 
 } // namespace hf::dem

@@ -2,11 +2,11 @@
 #include "console.hpp"
 #include "hf/command_line.hpp"
 #include "hf/cp/endpoint.hpp"
+#include "hf/cp/kinematics_filter.hpp"
 #include "hf/cp/protocol_error.hpp"
 #include "hf/cp/typed.hpp"
 #include "hf/errors.hpp"
 #include "hf/xdmf.hpp"
-#include "kinematics_filter.hpp"
 #include "progress.hpp"
 #include "run_summary.hpp"
 #include "solver_process.hpp"
@@ -80,7 +80,9 @@ private:
   double dt_dem_stable_ = 0;
   std::int64_t window_ = -1;
   cp::Kinematics kinematics_;
-  KinematicsFilter to_lbm_; // which of kinematics_ the LBM gets each window
+  cp::Kinematics from_dem_;      // the DEM's last RESULT, merged into kinematics_
+  cp::KinematicsFilter to_lbm_; // which of kinematics_ the LBM gets each window
+  double move_limit_ = 0;       // move_tolerance in model length, 0 when off
   cp::Forces forces_;
   Health health_;
   Timings timings_;
@@ -188,10 +190,14 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
       health_.particles_from_lbm = std::int64_t(forces_.size());
       to_lbm_.felt(forces_);
     } else {
-      cp::kinematics_from(m, kinematics_);
-      if (kinematics_.size() != n)
-        refuse(role, "sent the state of " + std::to_string(kinematics_.size()) + " particles of " +
+      // Every particle, or with send_moved only those that felt the fluid or moved.
+      cp::kinematics_from(m, from_dem_);
+      if (move_limit_ == 0 && from_dem_.size() != n)
+        refuse(role, "sent the state of " + std::to_string(from_dem_.size()) + " particles of " +
                          std::to_string(n));
+      if (!cp::merge_into(from_dem_, kinematics_))
+        refuse(role, "sent the state of a particle beyond the " + std::to_string(n));
+      health_.particles_from_dem = std::int64_t(from_dem_.size());
       health_.update_dem(m);
     }
   } catch (const cp::ProtocolError& e) {
@@ -316,7 +322,8 @@ void CoupledRun::exchange_static() {
   // The tolerance needs the LBM's lattice spacing; an LBM that does not report it gets every
   // particle every window.
   const auto dx = derived_.find("lbm.dx");
-  to_lbm_.reset(kinematics_, dx == derived_.end() ? 0.0 : cfg_.move_tolerance * std::stod(dx->second));
+  move_limit_ = dx == derived_.end() ? 0.0 : cfg_.move_tolerance * std::stod(dx->second);
+  to_lbm_.reset(kinematics_, move_limit_);
   send("lbm", std::move(s));
   expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);
   print_lines(std::cout, "orchestrator: " + std::to_string(set.size()) + " particles");
@@ -341,6 +348,7 @@ void CoupledRun::window_serial(std::int64_t k) {
   t0 = Clock::now();
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
+  if (move_limit_ > 0) dstep.set("send_moved", move_limit_);
   dstep.set("forces_window", k);
   send("dem", std::move(dstep));
   Message dr = expect("dem", MessageType::Result, cfg_.step_deadline_s);
@@ -360,6 +368,7 @@ void CoupledRun::window_parallel(std::int64_t k) {
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);
   dstep.set("t", t);
+  if (move_limit_ > 0) dstep.set("send_moved", move_limit_);
   if (k > 0) dstep.set("forces_window", k - 1);
   send("dem", std::move(dstep));
   double ex[2] = {0, 0};

@@ -18,3 +18,4 @@ add_test(NAME protocol_interop_python_orchestrator_cpp_solver
          COMMAND ${HYDROFRAC_PYTHON} ${pair} ipc 7317 5 -- ${py_peer} -- ${cpp_peer})
 add_test(NAME protocol_python_unit
          COMMAND ${HYDROFRAC_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/coupler_protocol/python/tests -p "test_*.py")
+hf_add_gtest(protocol_kinematics_filter_test kinematics_filter_test.cpp LIBS hf_protocol)

@@ -1,12 +1,12 @@
 // KinematicsFilter: a particle that felt the fluid always goes to the LBM; one that did not goes
 // only once it has moved past the tolerance since it last went; a zero tolerance sends everyone.
-#include "kinematics_filter.hpp"
+#include "hf/cp/kinematics_filter.hpp"
 
 #include <gtest/gtest.h>
 
 namespace {
 
-using hf::orch::KinematicsFilter;
+using hf::cp::KinematicsFilter;
 namespace cp = hf::cp;
 
 cp::Kinematics three_at(double x0, double x1, double x2) {

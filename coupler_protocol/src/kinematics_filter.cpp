@@ -1,23 +1,37 @@
-#include "kinematics_filter.hpp"
+#include "hf/cp/kinematics_filter.hpp"
 
 #include <algorithm>
 
-namespace hf::orch {
+namespace hf::cp {
 
-void KinematicsFilter::reset(const cp::Kinematics& initial, double limit) {
+bool merge_into(const Kinematics& part, Kinematics& full) {
+  for (const std::uint32_t i : part.index)
+    if (i >= full.size()) return false;
+  for (std::size_t k = 0; k < part.size(); ++k) {
+    const std::size_t i = part.index[k];
+    full.x[2 * i] = part.x[2 * k];
+    full.x[2 * i + 1] = part.x[2 * k + 1];
+    full.v[2 * i] = part.v[2 * k];
+    full.v[2 * i + 1] = part.v[2 * k + 1];
+    full.omega[i] = part.omega[k];
+  }
+  return true;
+}
+
+void KinematicsFilter::reset(const Kinematics& initial, double limit) {
   limit2_ = limit * limit;
   sent_x_ = initial.x;
   // Until the LBM has answered once, every particle counts as wetted.
   felt_.assign(initial.size(), 1);
 }
 
-void KinematicsFilter::felt(const cp::Forces& forces) {
+void KinematicsFilter::felt(const Forces& forces) {
   std::fill(felt_.begin(), felt_.end(), 0);
   for (const std::uint32_t i : forces.index)
     if (i < felt_.size()) felt_[i] = 1;
 }
 
-const cp::Kinematics& KinematicsFilter::select(const cp::Kinematics& all) {
+const Kinematics& KinematicsFilter::select(const Kinematics& all) {
   if (limit2_ == 0) return all;
   out_.index.clear();
   out_.x.clear();
@@ -37,4 +51,4 @@ const cp::Kinematics& KinematicsFilter::select(const cp::Kinematics& all) {
   return out_;
 }
 
-} // namespace hf::orch
+} // namespace hf::cp
