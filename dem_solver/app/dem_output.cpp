@@ -3,7 +3,9 @@
 #include "hf/errors.hpp"
 #include "hf/h5_file.hpp"
 #include "hf/xdmf.hpp"
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace hf::dem {
 
@@ -42,6 +44,11 @@ void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
   }
   last_series_step_ = sys.step_count();
   const EnergyBudget e = sys.energy();
+  // Never a non-finite row: the run stops here with what to change.
+  if (!std::isfinite(e.total()) || !std::isfinite(e.balance()))
+    throw RunError("dem: unstable: the energy overflowed at step " +
+                   std::to_string(sys.step_count()) + " (t = " + std::to_string(sys.time()) +
+                   "); lower the time step (dem.safety_factor) or check the stiffnesses");
   std::fprintf(series_, "%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%lld", sys.time(),
                static_cast<long long>(sys.step_count()), e.kinetic, e.rotational, e.bond, e.contact,
                e.dissipated, e.released, e.external_work,

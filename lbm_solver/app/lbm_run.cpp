@@ -132,9 +132,10 @@ public:
       if (i >= radius_.size())
         throw cp::ProtocolError("STEP: particle index " + std::to_string(i) + " out of range (" +
                                 std::to_string(radius_.size()) + " particles)");
-      lat_->update_disc(first_particle_ + int(i),
-                        disc_of(kin_.x[2 * k], kin_.x[2 * k + 1], kin_.v[2 * k], kin_.v[2 * k + 1],
-                                kin_.omega[k], radius_[i]));
+      const Disc d = disc_of(kin_.x[2 * k], kin_.x[2 * k + 1], kin_.v[2 * k], kin_.v[2 * k + 1],
+                             kin_.omega[k], radius_[i]);
+      check_particle(i, d, m.window);
+      lat_->update_disc(first_particle_ + int(i), d);
     }
     lat_->reset_forces();
     lat_->step(int(steps_per_window_));
@@ -185,6 +186,27 @@ public:
   void finish(const std::string&) override {}
 
 private:
+  // A state the DEM sends is a run-time fact, not a bad input: a particle outside the lattice or
+  // faster than the fluid may move stops the run with what to change, in model units.
+  void check_particle(std::uint32_t i, const Disc& d, std::uint64_t window) const {
+    const UnitConverter& u = *case_.units;
+    const LatticeParams& p = case_.params;
+    const std::string who = "particle " + std::to_string(i) + " at the start of window " +
+                            std::to_string(window) + " ";
+    if (!(d.x >= 0.0 && d.x <= p.nx && d.y >= 0.0 && d.y <= p.ny))
+      throw RunError(who + "is at (" + std::to_string(case_.x0 + d.x * u.dx()) + ", " +
+                     std::to_string(case_.y0 + d.y * u.dx()) +
+                     "), outside the lattice: the DEM let it through a wall or went unstable; "
+                     "lower the DEM time step (dem.safety_factor) or check the walls");
+    const double mach = std::hypot(d.vx, d.vy) / std::sqrt(d2q9::cs2);
+    if (!(mach <= p.max_mach))
+      throw RunError(who + "moves at " + std::to_string(u.velocity_to_model(std::hypot(d.vx, d.vy))) +
+                     ", Mach " + std::to_string(mach) + " on the lattice (limit " +
+                     std::to_string(p.max_mach) +
+                     "): the fluid cannot follow it; lower the forces that drive it, or tau (a "
+                     "shorter LBM step)");
+  }
+
   Disc disc_of(double x, double y, double vx, double vy, double omega, double r) const {
     const UnitConverter& u = *case_.units;
     Disc d;

@@ -79,9 +79,12 @@ template <typename T> void Lattice<T>::move_discs() {
     if (periodic_x()) px_[k] -= nx_ * std::floor(px_[k] / nx_);
     if (periodic_y()) py_[k] -= ny_ * std::floor(py_[k] / ny_);
     if (px_[k] < 0.0 || px_[k] > nx_ || py_[k] < 0.0 || py_[k] > ny_)
-      throw RunError("lbm: disc " + std::to_string(k) + " left the domain at step " +
+      throw RunError("lbm: disc " + std::to_string(k) + " left the lattice at step " +
                      std::to_string(step_) + " (centre " + std::to_string(px_[k]) + ", " +
-                     std::to_string(py_[k]) + ")");
+                     std::to_string(py_[k]) + " in lattice units, speed " +
+                     std::to_string(std::hypot(pvx_[k], pvy_[k])) +
+                     " nodes per step): it moves too fast for the lattice or went through a wall; "
+                     "lower the particle's speed or the DEM time step");
     ptravel_[k] += std::hypot(pvx_[k], pvy_[k]);
     // Only nodes within the distance travelled since the last paint can have changed side.
     if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);

@@ -22,7 +22,10 @@ template <typename T> void Lattice<T>::check_health() {
       double rho, ux, uy;
       node_moments(node, rho, ux, uy);
       if (!(rho > 0.0) || !std::isfinite(rho))
-        report_instability(std::isnan(rho) ? "density is NaN" : "density is not positive", node);
+        report_instability(std::isnan(rho)   ? "density is NaN"
+                           : std::isinf(rho) ? "density overflowed"
+                                             : "density is not positive",
+                           node);
       if (!(ux * ux + uy * uy <= limit_u2)) report_instability("Mach number past the limit", node);
     }
   report_instability("unstable", index(0, 0));
@@ -37,7 +40,8 @@ void Lattice<T>::report_instability(const char* what, std::size_t node) const {
   msg << "lbm: unstable at step " << step_ << ": " << what << " at node (" << i << ", " << j
       << "): rho = " << rho << ", |u| = " << std::hypot(ux, uy)
       << ", Mach = " << std::hypot(ux, uy) / std::sqrt(d2q9::cs2) << " (limit " << params_.max_mach
-      << "); lower the velocity or raise tau";
+      << "); lower the velocity or raise tau"
+      << (injection_.mode != InjectionMode::None ? ", or slow the injection" : "");
   throw RunError(msg.str());
 }
 

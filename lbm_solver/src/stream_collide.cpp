@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <type_traits>
 
 namespace hf::lbm {
@@ -20,9 +21,9 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
   CollisionCoefficients<T> c;
 
   // Stream and collide the nodes [begin, end) of one row; returns the row's max |u|^2 and the
-  // count of nodes whose density is not positive (NaN included). src and dst alias, but each node
-  // reads and writes the same nine slots and no other node touches them (that is the AA pattern),
-  // so the iterations are independent.
+  // count of nodes whose density is not positive and finite or whose velocity is not finite. src
+  // and dst alias, but each node reads and writes the same nine slots and no other node touches
+  // them (that is the AA pattern), so the iterations are independent.
   void operator()(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
     // Local copies: the pointer arrays must not look as if the stores below could change them.
@@ -34,6 +35,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
     }
     T* const rho_out = density;
     T mu2 = max_u2;
+    constexpr T huge = std::numeric_limits<T>::max();
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
     for (std::ptrdiff_t x = begin; x < end; ++x) {
@@ -46,7 +48,8 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
       mu2 = std::max(mu2, u2);
-      nbad += !(rho > T(0));
+      // Overflow too: an inf density passes "> 0", and a NaN velocity drops out of the max.
+      nbad += !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
     }
     max_u2 = mu2;
     bad += nbad;

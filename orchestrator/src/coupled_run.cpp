@@ -231,16 +231,23 @@ void CoupledRun::start() {
 void CoupledRun::handshake() {
   std::map<std::string, cp::Hello> hellos;
   const auto t0 = Clock::now();
+  auto too_late = [&] {
+    std::string missing;
+    for (const std::string role : kRoles)
+      if (!hellos.count(role)) missing += (missing.empty() ? "'" : ", '") + role + "'";
+    return RunError("no HELLO from solver " + missing + " within [coupling] connect_deadline = " +
+                    std::to_string(cfg_.connect_deadline_s) +
+                    " s; raise it if the solvers are only slow to start");
+  };
   while (hellos.size() < 2) {
     const double left = cfg_.connect_deadline_s - seconds_since(t0);
-    if (left <= 0) {
-      std::string missing;
-      for (const std::string role : kRoles)
-        if (!hellos.count(role)) missing += (missing.empty() ? "'" : ", '") + role + "'";
-      throw RunError("no HELLO from solver " + missing + " within [coupling] connect_deadline = " +
-                     std::to_string(cfg_.connect_deadline_s) + " s");
+    if (left <= 0) throw too_late();
+    cp::Received r;
+    try {
+      r = endpoint_->receive(millis(left), [this] { check_children(); });
+    } catch (const cp::TimeoutError&) {
+      throw too_late(); // the deadline passed inside the wait
     }
-    cp::Received r = endpoint_->receive(millis(left), [this] { check_children(); });
     if (r.role != "dem" && r.role != "lbm") {
       endpoint_->send(r.role, cp::make_error("unknown role '" + r.role + "': expected dem or lbm"));
       continue;

@@ -21,3 +21,8 @@ add_test(NAME solvers_driven_from_python
 add_test(NAME borehole_small_fracture
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_borehole.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(borehole_small_fracture PROPERTIES TIMEOUT 900)
+
+# bench/stability: every detector fires on a case made to trip it; a stable case at the edge passes.
+add_test(NAME stability_detectors
+         COMMAND ${HYDROFRAC_PYTHON} ${PROJECT_SOURCE_DIR}/bench/stability/test_detectors.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(stability_detectors PROPERTIES TIMEOUT 300)
