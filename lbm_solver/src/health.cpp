@@ -41,7 +41,7 @@ void Lattice<T>::report_instability(const char* what, std::size_t node) const {
       << "): rho = " << rho << ", |u| = " << std::hypot(ux, uy)
       << ", Mach = " << std::hypot(ux, uy) / std::sqrt(d2q9::cs2) << " (limit " << params_.max_mach
       << "); lower the velocity or raise tau"
-      << (injection_.mode != InjectionMode::None ? ", or slow the injection" : "");
+      << (injection_.mode != InjectionMode::None ? ", or lower the injection rate" : "");
   throw RunError(msg.str());
 }
 

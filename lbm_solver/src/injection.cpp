@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <string>
 
 namespace hf::lbm {
@@ -79,9 +80,13 @@ template <typename T> void Lattice<T>::inject() {
   // next step, after an output could have written it).
   const double peak = (mass + added) / double(count);
   if (!(peak < 0.01 * double(std::numeric_limits<T>::max())))
-    throw RunError("lbm: unstable at step " + std::to_string(step_) + ": the injection of " +
-                   std::to_string(added) + " per step would overflow the density in its region "
-                   "(mean " + std::to_string(peak) + " in lattice units); slow the injection");
+  {
+    std::ostringstream msg;
+    msg << "lbm: unstable at step " << step_ << ": the injection of " << added
+        << " per step would overflow the density in its region (mean " << peak
+        << " in lattice units); lower the injection rate ([lbm.injection] rate)";
+    throw RunError(msg.str());
+  }
   const T scale = T(1.0 + added / mass);
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
