@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 namespace hf::orch {
@@ -91,6 +92,7 @@ private:
   std::unique_ptr<SeriesFile> series_;
   std::string status_ = "running";
   std::string failed_role_;        // the solver that ended the run, not to be waited for again
+  std::set<std::string> finishing_; // told to FINISH: a clean exit is no failure
   std::int64_t steps_[2] = {0, 0}; // LBM and DEM steps reported by the last RESULT
 };
 
@@ -103,6 +105,8 @@ void CoupledRun::check_children() {
     try {
       p->check_alive();
     } catch (const RunError&) {
+      // Told to finish, a solver may answer and exit before the other has answered.
+      if (finishing_.count(role) && p->exited_cleanly()) continue;
       failed_role_ = role;
       throw;
     }
@@ -461,6 +465,7 @@ void CoupledRun::finish(const std::string& reason) {
     Message m = cp::make_message(MessageType::Finish);
     m.set("reason", reason);
     send(role, std::move(m));
+    finishing_.insert(role);
   }
   for (const std::string role : kRoles)
     expect(role, MessageType::Finish, cfg_.step_deadline_s, true);

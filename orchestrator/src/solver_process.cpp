@@ -102,6 +102,10 @@ void SolverProcess::check_alive() {
   }
 }
 
+bool SolverProcess::exited_cleanly() const {
+  return ended_ && WIFEXITED(status_) && WEXITSTATUS(status_) == 0;
+}
+
 std::string SolverProcess::wait_or_kill(double seconds) {
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);

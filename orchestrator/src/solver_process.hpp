@@ -19,6 +19,8 @@ public:
   // Throws RunError naming the role if the process has ended ("exited with code 3", "killed by
   // signal 9").
   void check_alive();
+  // Ended with exit code 0 (known once check_alive or wait_or_kill has seen it end).
+  bool exited_cleanly() const;
   // Waits up to `seconds` for the process to end, then kills it. Returns its exit status text.
   std::string wait_or_kill(double seconds);
   pid_t pid() const { return pid_; }
