@@ -2,6 +2,9 @@
 #include "hf/cp/codec.hpp"
 #include "hf/cp/protocol_error.hpp"
 
+#include <filesystem>
+#include <system_error>
+
 namespace hf::cp {
 namespace {
 
@@ -67,6 +70,14 @@ OrchestratorEndpoint::OrchestratorEndpoint(const std::string& endpoint)
     throw hf::UsageError("cannot bind coupling endpoint '" + endpoint + "': " + e.what());
   }
   endpoint_ = resolve_endpoint(socket_, endpoint);
+}
+
+OrchestratorEndpoint::~OrchestratorEndpoint() {
+  socket_.close();
+  if (endpoint_.rfind("ipc://", 0) == 0) {
+    std::error_code ignored; // already gone is fine
+    std::filesystem::remove(endpoint_.substr(6), ignored);
+  }
 }
 
 void OrchestratorEndpoint::send(const std::string& role, const Message& message, Millis timeout) {

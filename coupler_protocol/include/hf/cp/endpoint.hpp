@@ -22,6 +22,10 @@ class OrchestratorEndpoint {
 public:
   // Binds `endpoint` (ipc://PATH or tcp://HOST:PORT; port 0 or * picks a free one).
   explicit OrchestratorEndpoint(const std::string& endpoint);
+  // Closes the socket; an ipc:// endpoint's socket file goes with it.
+  ~OrchestratorEndpoint();
+  OrchestratorEndpoint(const OrchestratorEndpoint&) = delete;
+  OrchestratorEndpoint& operator=(const OrchestratorEndpoint&) = delete;
   // The bound endpoint, with the port filled in when it was picked.
   const std::string& endpoint() const { return endpoint_; }
 
