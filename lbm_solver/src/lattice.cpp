@@ -181,11 +181,15 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
       displace_pores(k, d.x - px_[k], d.y - py_[k]);
     else
       open_pores_beside(k);
+    // The links follow a moved centre by themselves (link_disc); a new radius needs new ones.
+    if (d.radius != pr_[k]) pdirty_[k] = 1;
     px_[k] = d.x;
     py_[k] = d.y;
     pr_[k] = d.radius;
-    paint_disc(k, jump + 2.0, true); // released nodes settle at the next step, all at once
-    pdirty_[k] = 1;
+    // As in move_discs: no node can change side until the surface has travelled as far as the
+    // nearest node. Released nodes settle at the next step, all at once.
+    ptravel_[k] += jump;
+    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);
   }
 }
 
