@@ -1,6 +1,7 @@
 #include "solver_process.hpp"
 #include "console.hpp"
 #include "hf/errors.hpp"
+#include <cstdlib>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -52,6 +53,19 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
   if (::pipe(out) || ::pipe(err) || ::pipe2(exec_fail, O_CLOEXEC))
     throw RunError("cannot create pipes for the " + role_ + " solver");
   const pid_t parent = ::getpid();
+  // Everything the child needs is built before fork: between fork and exec only async-signal-safe
+  // calls are allowed (the orchestrator has threads).
+  std::vector<char*> argv;
+  for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  // Each solver waits while the other computes: OpenMP workers that spin between parallel
+  // regions would take the cores the other solver needs (borehole_paper with closed pores, two
+  // LBM threads: 68.6 s spinning, 54.8 s passive). The user's own setting wins.
+  static char passive[] = "OMP_WAIT_POLICY=passive";
+  std::vector<char*> envp;
+  for (char** e = environ; *e; ++e) envp.push_back(*e);
+  if (!std::getenv("OMP_WAIT_POLICY")) envp.push_back(passive);
+  envp.push_back(nullptr);
   pid_ = ::fork();
   if (pid_ < 0) throw RunError("cannot fork the " + role_ + " solver");
   if (pid_ == 0) {
@@ -63,10 +77,7 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
     ::dup2(out[1], STDOUT_FILENO);
     ::dup2(err[1], STDERR_FILENO);
     ::close(out[0]), ::close(out[1]), ::close(err[0]), ::close(err[1]), ::close(exec_fail[0]);
-    std::vector<char*> argv;
-    for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execvp(argv[0], argv.data());
+    ::execvpe(argv[0], argv.data(), envp.data());
     const int e = errno;
     (void)!::write(exec_fail[1], &e, sizeof e);
     ::_exit(127);
