@@ -267,8 +267,10 @@ void System::step(std::int64_t n) {
                          " has a non-finite state at step " + std::to_string(step_) +
                          " (t = " + std::to_string(time()) +
                          "): the run is unstable; lower the time step or check the stiffnesses");
-      // A state can stay finite while the energies it implies overflow (stiff springs).
-      if (!std::isfinite(energy().total()))
+      // A state can stay finite while the energies it implies overflow (stiff springs). Summing
+      // every contact and bond costs a step's worth, so not at every call's end (a coupled run
+      // calls once per window); every output checks its energies anyway.
+      if ((step_ & 1023) == 0 && !std::isfinite(energy().total()))
         throw RunError("the energy overflowed at step " + std::to_string(step_) +
                        " (t = " + std::to_string(time()) +
                        "): the run is unstable; lower the time step (dem.safety_factor) or check "
