@@ -126,20 +126,29 @@ template <typename T> void Lattice<T>::displace_pores(int k, double dx, double d
     pores_[static_cast<std::size_t>(f.pore)].volume += (dx * f.gx + dy * f.gy) / d2q9::cs2;
 }
 
+template <typename T> void Lattice<T>::open_node(std::size_t node, bool refill) {
+  // A pore's fluid starts moving at rest at the pore's density; a fresh node keeps its refill.
+  if (refill) write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
+  kind_[node] = fluid;
+  pore_of_[node] = -1;
+  row_dirty_[static_cast<std::size_t>(row(node))] = 1;
+  changed_.push_back(static_cast<std::int32_t>(node)); // the links near it change
+  ++opened_nodes_;
+}
+
 template <typename T> void Lattice<T>::open_pores_beside(int k) {
   // The lumped volume follows small motions only; a jump opens the pores, at their density.
-  for (const PoreFace& f : pore_faces_[k])
-    for (int j = 0; j < ny_; ++j)
-      for (int i = 0; i < nx_; ++i) {
-        const std::size_t node = index(i, j);
-        if (kind_[node] != closed || pore_of_[node] != f.pore) continue;
-        write_equilibrium(node, pore_density(f.pore), 0.0, 0.0);
-        kind_[node] = fluid;
-        pore_of_[node] = -1;
-        row_dirty_[static_cast<std::size_t>(j)] = 1;
-        changed_.push_back(static_cast<std::int32_t>(node));
-        ++opened_nodes_;
-      }
+  if (pore_faces_[k].empty()) return;
+  auto beside = [&](std::int32_t pore) {
+    for (const PoreFace& f : pore_faces_[k])
+      if (f.pore == pore) return true;
+    return false;
+  };
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const std::size_t node = index(i, j);
+      if (kind_[node] == closed && beside(pore_of_[node])) open_node(node, true);
+    }
   pore_faces_[k].clear();
 }
 
@@ -171,23 +180,16 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
     for (int a = 1; a < q && !beside_fluid; ++a)
       beside_fluid = kind_[wrapped(column(s) + ex[a], row(s) + ey[a])] == fluid;
     if (!beside_fluid) continue;
+    // Flood the closed nodes, opening each as it is reached.
     stack.assign(1, s);
-    kind_[s] = fluid;
+    open_node(s, false);
     while (!stack.empty()) {
       const std::size_t node = stack.back();
       stack.pop_back();
-      const int i = column(node), j = row(node);
-      // A pore's fluid starts moving at rest at the pore's density; a fresh node keeps its refill.
-      if (!std::binary_search(fresh.begin(), fresh.end(), static_cast<std::int32_t>(node)))
-        write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
-      pore_of_[node] = -1;
-      row_dirty_[static_cast<std::size_t>(j)] = 1;
-      changed_.push_back(static_cast<std::int32_t>(node));
-      ++opened_nodes_;
       for (int a = 1; a < q; ++a) {
-        const std::size_t nb = wrapped(i + ex[a], j + ey[a]);
+        const std::size_t nb = wrapped(column(node) + ex[a], row(node) + ey[a]);
         if (kind_[nb] != closed) continue;
-        kind_[nb] = fluid;
+        open_node(nb, !std::binary_search(fresh.begin(), fresh.end(), std::int32_t(nb)));
         stack.push_back(nb);
       }
     }
@@ -268,18 +270,20 @@ template bool Lattice<float>::at_rest(std::size_t) const;
 template bool Lattice<double>::at_rest(std::size_t) const;
 template void Lattice<float>::find_closed_pores();
 template void Lattice<double>::find_closed_pores();
-template void Lattice<float>::open_pores(const std::vector<std::int32_t>&);
-template void Lattice<float>::join_pores(const std::vector<std::int32_t>&);
-template void Lattice<double>::join_pores(const std::vector<std::int32_t>&);
 template void Lattice<float>::add_pore_face(int, int, int, std::size_t);
 template void Lattice<double>::add_pore_face(int, int, int, std::size_t);
-template void Lattice<float>::apply_pore_pressure();
-template void Lattice<float>::open_pores_beside(int);
-template void Lattice<double>::open_pores_beside(int);
 template void Lattice<float>::displace_pores(int, double, double);
 template void Lattice<double>::displace_pores(int, double, double);
+template void Lattice<float>::open_node(std::size_t, bool);
+template void Lattice<double>::open_node(std::size_t, bool);
+template void Lattice<float>::open_pores_beside(int);
+template void Lattice<double>::open_pores_beside(int);
+template void Lattice<float>::apply_pore_pressure();
 template void Lattice<double>::apply_pore_pressure();
+template void Lattice<float>::open_pores(const std::vector<std::int32_t>&);
 template void Lattice<double>::open_pores(const std::vector<std::int32_t>&);
+template void Lattice<float>::join_pores(const std::vector<std::int32_t>&);
+template void Lattice<double>::join_pores(const std::vector<std::int32_t>&);
 template std::int64_t Lattice<float>::closed_pore_nodes() const;
 template std::int64_t Lattice<double>::closed_pore_nodes() const;
 

@@ -79,8 +79,7 @@ template <typename T> void Lattice<T>::inject() {
   // The source must not push the region past what T holds (the bulk pass would only see it at the
   // next step, after an output could have written it).
   const double peak = (mass + added) / double(count);
-  if (!(peak < 0.01 * double(std::numeric_limits<T>::max())))
-  {
+  if (!(peak < 0.01 * double(std::numeric_limits<T>::max()))) {
     std::ostringstream msg;
     msg << "lbm: unstable at step " << step_ << ": the injection of " << added
         << " per step would overflow the density in its region (mean " << peak

@@ -81,7 +81,7 @@ private:
   double dt_dem_stable_ = 0;
   std::int64_t window_ = -1;
   cp::Kinematics kinematics_;
-  cp::Kinematics from_dem_;      // the DEM's last RESULT, merged into kinematics_
+  cp::Kinematics from_dem_;     // the DEM's last RESULT, merged into kinematics_
   cp::KinematicsFilter to_lbm_; // which of kinematics_ the LBM gets each window
   double move_limit_ = 0;       // move_tolerance in model length, 0 when off
   cp::Forces forces_;
@@ -91,9 +91,9 @@ private:
   std::int64_t outputs_ = 0;
   std::unique_ptr<SeriesFile> series_;
   std::string status_ = "running";
-  std::string failed_role_;        // the solver that ended the run, not to be waited for again
+  std::string failed_role_;         // the solver that ended the run, not to be waited for again
   std::set<std::string> finishing_; // told to FINISH: a clean exit is no failure
-  std::int64_t steps_[2] = {0, 0}; // LBM and DEM steps reported by the last RESULT
+  std::int64_t steps_[2] = {0, 0};  // LBM and DEM steps reported by the last RESULT
 };
 
 std::string CoupledRun::where() const {

@@ -47,9 +47,9 @@ void Health::update_dem(const cp::Message& r) {
 
 SeriesFile::SeriesFile(const std::string& path) : file_(std::fopen(path.c_str(), "w")) {
   if (!file_) throw RunError(path + ": cannot create the series file");
-  std::fprintf(
-      file_, "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
-             "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm\n");
+  std::fprintf(file_,
+               "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
+               "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm\n");
 }
 
 SeriesFile::~SeriesFile() {

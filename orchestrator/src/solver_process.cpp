@@ -1,11 +1,11 @@
 #include "solver_process.hpp"
 #include "console.hpp"
 #include "hf/errors.hpp"
-#include <cstdlib>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <iostream>

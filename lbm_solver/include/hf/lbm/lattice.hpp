@@ -84,8 +84,6 @@ public:
   double total_mass() const; // sum of density over the fluid nodes
   std::int64_t fluid_nodes() const;
   std::int64_t closed_pore_nodes() const;
-  // Closed pores found so far (opened ones included) and the density of the one at node (i, j).
-  int pore_count() const { return static_cast<int>(pores_.size()); }
   // Fluid nodes the last step updated, from the runs (cheap, unlike fluid_nodes()); and how many
   // closed-pore nodes have been opened so far.
   std::int64_t active_nodes() const { return active_nodes_; }
@@ -159,40 +157,41 @@ private:
   template <typename Fn> void for_band(int k, double r_in, double r_out, Fn&& fn) const;
 
   // Step phases, each in its own source file.
-  void move_discs();                                      // geometry.cpp
-  void paint_disc(int k, double margin, bool account);    // geometry.cpp
-  void settle_released(bool account);                     // geometry.cpp
-  void reclaim_overlapped();                              // geometry.cpp
-  void mark_links_near_changes();                         // geometry.cpp
-  void build_bins(double margin);                         // geometry.cpp
-  const std::vector<int>& bin_of(std::size_t node) const; // geometry.cpp
-  double surface_distance(int k, std::size_t node) const; // geometry.cpp
-  bool covers(int k, std::size_t node) const;             // geometry.cpp
-  void build_links(int k);                                // geometry.cpp
-  void build_mask_links();                                // geometry.cpp
-  void rebuild_runs(int j);                               // geometry.cpp
-  void refresh_geometry();                                // geometry.cpp
-  bool open_side_at(int i, int j) const;                  // closed_pores.cpp
-  bool at_rest(std::size_t node) const;                   // closed_pores.cpp
-  void find_closed_pores();                               // closed_pores.cpp
+  void move_discs();                                         // geometry.cpp
+  void paint_disc(int k, double margin, bool account);       // geometry.cpp
+  void settle_released(bool account);                        // geometry.cpp
+  void reclaim_overlapped();                                 // geometry.cpp
+  void mark_links_near_changes();                            // geometry.cpp
+  void build_bins(double margin);                            // geometry.cpp
+  const std::vector<int>& bin_of(std::size_t node) const;    // geometry.cpp
+  double surface_distance(int k, std::size_t node) const;    // geometry.cpp
+  bool covers(int k, std::size_t node) const;                // geometry.cpp
+  void build_links(int k);                                   // geometry.cpp
+  void build_mask_links();                                   // geometry.cpp
+  void rebuild_runs(int j);                                  // geometry.cpp
+  void refresh_geometry();                                   // geometry.cpp
+  bool open_side_at(int i, int j) const;                     // closed_pores.cpp
+  bool at_rest(std::size_t node) const;                      // closed_pores.cpp
+  void find_closed_pores();                                  // closed_pores.cpp
   void add_pore_face(int k, int i, int j, std::size_t node); // closed_pores.cpp
-  void apply_pore_pressure();                             // closed_pores.cpp
-  void displace_pores(int k, double dx, double dy);       // closed_pores.cpp
-  void open_pores_beside(int k);                          // closed_pores.cpp
-  void join_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp
+  void apply_pore_pressure();                                // closed_pores.cpp
+  void displace_pores(int k, double dx, double dy);          // closed_pores.cpp
+  void open_pores_beside(int k);                             // closed_pores.cpp
+  void open_node(std::size_t node, bool refill);             // closed_pores.cpp
+  void join_pores(const std::vector<std::int32_t>& fresh);   // closed_pores.cpp
   double pore_density(std::int32_t pore) const {
     return pore >= 0 ? pores_[static_cast<std::size_t>(pore)].mass /
                            pores_[static_cast<std::size_t>(pore)].volume
                      : params_.rho0;
   }
   void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
-  void apply_disc_links();                                // curved_boundary.cpp
-  void apply_mask_links();                                // curved_boundary.cpp
-  void apply_periodic();                                  // side_boundaries.cpp
-  void apply_side(Side side);                             // side_boundaries.cpp
-  void stream_collide();                                  // stream_collide.cpp
-  void inject();                                          // injection.cpp
-  void check_health();                                    // health.cpp
+  void apply_disc_links();                                 // curved_boundary.cpp
+  void apply_mask_links();                                 // curved_boundary.cpp
+  void apply_periodic();                                   // side_boundaries.cpp
+  void apply_side(Side side);                              // side_boundaries.cpp
+  void stream_collide();                                   // stream_collide.cpp
+  void inject();                                           // injection.cpp
+  void check_health();                                     // health.cpp
   [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp
 
   LatticeParams params_;
@@ -226,7 +225,7 @@ private:
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
-  std::vector<std::uint8_t> pfelt_; // see felt_fluid()
+  std::vector<std::uint8_t> pfelt_;                          // see felt_fluid()
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)

@@ -22,8 +22,8 @@ struct LatticeParams {
   bool interpolated_walls = true;             // false: plain (staircase) bounce-back on disc links
   int threads = 0;                            // OpenMP threads, 0 = OpenMP's default
   // Leave out fluid at rest that no source, open side or moving wall reaches (closed pores) until
-  // a connection opens; such fluid then starts again at rest at rho0. Discs that start moving
-  // later do not pump a closed pore: that is the approximation.
+  // a connection opens; each pore is lumped into one volume at rest whose pressure follows the
+  // discs that squeeze it (closed_pores.cpp).
   bool skip_closed = false;
 };
 
