@@ -114,6 +114,12 @@ Schema lbm_schema() {
                      "a bonded rock, whose grains barely move: a disc free to move in a closed "
                      "box must keep it false")
           .def("false"),
+      Param::real("pore_wake", "1",
+                  "lattice spacings a disc beside a closed pore may travel before the pore "
+                  "wakes and the lattice takes over from the lumped pore")
+          .def("0.5")
+          .above(0)
+          .at_most(0.5),
       Param::text("solid_mask", "HDF5 file:/dataset of (ny, nx) values, nonzero solid").def("\"\""),
       Param::real("end_time", "time", "simulated time of a standalone run").def("0.0").at_least(0),
       Param::integer("series_every", "steps between rows of the force and health series")
@@ -157,6 +163,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
   p.max_mach = s.real("max_mach");
   p.interpolated_walls = s.flag("interpolated_walls");
   p.skip_closed = s.flag("skip_closed_pores");
+  p.pore_wake = s.real("pore_wake");
   p.threads = int(s.integer("threads"));
   const auto g = s.reals("gravity");
   // Guo forcing takes a force per unit volume: rho0 times the lattice acceleration.

@@ -54,6 +54,8 @@ template <typename T> void Lattice<T>::find_closed_pores() {
     }
   std::fill(pore_of_.begin(), pore_of_.end(), -1);
   pores_.clear();
+  pore_nodes_.clear();
+  std::fill(pore_shift_.begin(), pore_shift_.end(), std::array<double, 2>{0.0, 0.0});
   std::vector<std::uint8_t> source(n_, 0);
   if (injection_.mode != InjectionMode::None)
     for (const std::int32_t node : region_) source[static_cast<std::size_t>(node)] = 1;
@@ -89,12 +91,14 @@ template <typename T> void Lattice<T>::find_closed_pores() {
       if (open) continue;
       const auto pore = static_cast<std::int32_t>(pores_.size());
       double mass = 0.0;
+      pore_nodes_.emplace_back();
       for (const std::size_t node : component) {
         double rho, ux, uy;
         node_moments(node, rho, ux, uy);
         mass += rho;
         kind_[node] = closed;
         pore_of_[node] = pore;
+        pore_nodes_.back().push_back(static_cast<std::int32_t>(node));
         row_dirty_[static_cast<std::size_t>(row(node))] = 1;
       }
       pores_.push_back(Pore{double(component.size()), mass});
@@ -121,6 +125,17 @@ template <typename T> void Lattice<T>::add_pore_face(int k, int i, int j, std::s
 }
 
 template <typename T> void Lattice<T>::displace_pores(int k, double dx, double dy) {
+  if (pore_faces_[k].empty()) return;
+  // The lumped pore has the pressure of a squeeze but not the moving-wall terms of its links,
+  // which drag the disc by about 6 w_a rho0 (e_a . v) each: once the disc is pore_wake nodes
+  // from where it was, the lattice takes over, the move that woke the pore included. The impulse
+  // left out is that drag's integral, about rho0 pore_wake per link.
+  pore_shift_[k][0] += dx;
+  pore_shift_[k][1] += dy;
+  if (std::hypot(pore_shift_[k][0], pore_shift_[k][1]) > params_.pore_wake) {
+    wake_pores_beside(k);
+    return;
+  }
   // The face points from the pore into the disc: a disc moving into the pore shrinks it.
   for (const PoreFace& f : pore_faces_[k])
     pores_[static_cast<std::size_t>(f.pore)].volume += (dx * f.gx + dy * f.gy) / d2q9::cs2;
@@ -128,7 +143,9 @@ template <typename T> void Lattice<T>::displace_pores(int k, double dx, double d
 
 template <typename T> void Lattice<T>::open_node(std::size_t node, bool refill) {
   // A pore's fluid starts moving at rest at the pore's density; a fresh node keeps its refill.
-  if (refill) write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
+  const std::int32_t pore = pore_of_[node];
+  if (refill) write_equilibrium(node, pore_density(pore), 0.0, 0.0);
+  if (pore >= 0) pores_[static_cast<std::size_t>(pore)].awake = true;
   kind_[node] = fluid;
   pore_of_[node] = -1;
   row_dirty_[static_cast<std::size_t>(row(node))] = 1;
@@ -136,20 +153,20 @@ template <typename T> void Lattice<T>::open_node(std::size_t node, bool refill) 
   ++opened_nodes_;
 }
 
-template <typename T> void Lattice<T>::open_pores_beside(int k) {
-  // The lumped volume follows small motions only; a jump opens the pores, at their density.
-  if (pore_faces_[k].empty()) return;
-  auto beside = [&](std::int32_t pore) {
-    for (const PoreFace& f : pore_faces_[k])
-      if (f.pore == pore) return true;
-    return false;
-  };
-  for (int j = 0; j < ny_; ++j)
-    for (int i = 0; i < nx_; ++i) {
-      const std::size_t node = index(i, j);
-      if (kind_[node] == closed && beside(pore_of_[node])) open_node(node, true);
+template <typename T> void Lattice<T>::wake_pores_beside(int k) {
+  // Every pore beside the disc opens at its density; the faces of the other discs on it are
+  // rebuilt before the next link pass (open_node marks the nodes as changed).
+  for (const PoreFace& f : pore_faces_[k]) {
+    const auto p = static_cast<std::size_t>(f.pore);
+    if (pores_[p].awake) continue;
+    for (const std::int32_t node : pore_nodes_[p]) {
+      const auto x = static_cast<std::size_t>(node);
+      if (kind_[x] == closed && pore_of_[x] == f.pore) open_node(x, true);
     }
+    pores_[p].awake = true;
+  }
   pore_faces_[k].clear();
+  pore_shift_[k] = {0.0, 0.0};
 }
 
 template <typename T> void Lattice<T>::apply_pore_pressure() {
@@ -158,6 +175,7 @@ template <typename T> void Lattice<T>::apply_pore_pressure() {
   for (int k = 0; k < nd; ++k)
     for (const PoreFace& f : pore_faces_[k]) {
       const Pore& p = pores_[static_cast<std::size_t>(f.pore)];
+      if (p.awake) continue; // its face goes at the next rebuild of the disc's links
       if (!(p.volume > 0.0))
         throw RunError("lbm: a closed pore beside disc " + std::to_string(k) +
                        " was squeezed shut at step " + std::to_string(step_) +
@@ -237,23 +255,30 @@ template <typename T> void Lattice<T>::join_pores(const std::vector<std::int32_t
         mass += rho;
       }
       pores_.push_back(Pore{double(group.size()), mass});
+      pore_nodes_.emplace_back();
     } else {
       pore = beside[0];
       for (std::size_t b = 1; b < beside.size(); ++b) {
-        Pore& other = pores_[static_cast<std::size_t>(beside[b])];
+        const auto from = static_cast<std::size_t>(beside[b]);
+        Pore& other = pores_[from];
         pores_[static_cast<std::size_t>(pore)].volume += other.volume;
         pores_[static_cast<std::size_t>(pore)].mass += other.mass;
         other = Pore{1.0, params_.rho0}; // emptied: no face will point at it again
-        for (int j = 0; j < ny_; ++j)
-          for (int i = 0; i < nx_; ++i) {
-            const std::size_t node = index(i, j);
-            if (kind_[node] != closed || pore_of_[node] != beside[b]) continue;
-            pore_of_[node] = pore;
-            changed_.push_back(static_cast<std::int32_t>(node));
-          }
+        std::vector<std::int32_t>& into = pore_nodes_[static_cast<std::size_t>(pore)];
+        for (const std::int32_t node : pore_nodes_[from]) {
+          const auto x = static_cast<std::size_t>(node);
+          if (kind_[x] != closed || pore_of_[x] != beside[b]) continue;
+          pore_of_[x] = pore;
+          into.push_back(node);
+          changed_.push_back(node);
+        }
+        pore_nodes_[from].clear();
       }
     }
-    for (const std::size_t node : group) pore_of_[node] = pore;
+    for (const std::size_t node : group) {
+      pore_of_[node] = pore;
+      pore_nodes_[static_cast<std::size_t>(pore)].push_back(static_cast<std::int32_t>(node));
+    }
   }
 }
 
@@ -276,8 +301,8 @@ template void Lattice<float>::displace_pores(int, double, double);
 template void Lattice<double>::displace_pores(int, double, double);
 template void Lattice<float>::open_node(std::size_t, bool);
 template void Lattice<double>::open_node(std::size_t, bool);
-template void Lattice<float>::open_pores_beside(int);
-template void Lattice<double>::open_pores_beside(int);
+template void Lattice<float>::wake_pores_beside(int);
+template void Lattice<double>::wake_pores_beside(int);
 template void Lattice<float>::apply_pore_pressure();
 template void Lattice<double>::apply_pore_pressure();
 template void Lattice<float>::open_pores(const std::vector<std::int32_t>&);

@@ -57,6 +57,9 @@ void validate(const LatticeParams& p) {
           "body_force must be finite");
   require(std::isfinite(p.max_mach) && p.max_mach > 0.0, "max_mach must be positive");
   require(p.threads >= 0, "threads must be 0 (default) or positive");
+  require(std::isfinite(p.pore_wake) && p.pore_wake > 0.0 && p.pore_wake <= 0.5,
+          "pore_wake must be in (0, 0.5] lattice spacings (got " + std::to_string(p.pore_wake) +
+              ")");
 }
 
 } // namespace
@@ -147,6 +150,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   fy_sum_.push_back(0.0);
   t_sum_.push_back(0.0);
   pfelt_.push_back(0);
+  pore_shift_.push_back({0.0, 0.0});
   dxx_sum_.push_back(0.0);
   dxy_sum_.push_back(0.0);
   dyy_sum_.push_back(0.0);
@@ -177,10 +181,7 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
   pomega_[k] = d.omega;
   pmoving_[k] = d.motion == Motion::Moving ? 1 : 0;
   if (jump > 0.0) {
-    if (jump <= max_pore_jump)
-      displace_pores(k, d.x - px_[k], d.y - py_[k]);
-    else
-      open_pores_beside(k);
+    displace_pores(k, d.x - px_[k], d.y - py_[k]);
     // The links follow a moved centre by themselves (link_disc); a new radius needs new ones.
     if (d.radius != pr_[k]) pdirty_[k] = 1;
     px_[k] = d.x;

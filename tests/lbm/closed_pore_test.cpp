@@ -1,9 +1,12 @@
 // Closed pores (LatticeParams::skip_closed): fluid at rest that nothing can reach is left out of
 // every pass, the fluid outside evolves exactly as without skipping, and a pore opens (at rest at
-// rho0) as soon as a moving disc uncovers a node beside moving fluid.
+// its density) as soon as a moving disc uncovers a node beside moving fluid, or a disc beside it
+// has moved the wake distance.
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cstdio>
 
 namespace {
 
@@ -14,12 +17,14 @@ constexpr int wall_column = 24;
 
 // A box open on the left (pressure side) and closed elsewhere, split by a solid column with a
 // two-node throat at j = 23, 24; the right half is a pocket reached only through the throat.
-Lattice<double> split_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0}) {
+Lattice<double> split_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0},
+                          double pore_wake = 0.5) {
   LatticeParams p;
   p.nx = n;
   p.ny = n;
   p.tau = 0.8;
   p.skip_closed = skip;
+  p.pore_wake = pore_wake;
   p.body_force = body_force;
   Lattice<double> lat(p);
   lat.set_boundary(Side::Left, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.01});
@@ -32,8 +37,9 @@ Lattice<double> split_box(bool skip, std::array<double, 2> body_force = {0.0, 0.
 }
 
 // The right half, closed by a disc in the throat.
-Lattice<double> plugged_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0}) {
-  Lattice<double> lat = split_box(skip, body_force);
+Lattice<double> plugged_box(bool skip, std::array<double, 2> body_force = {0.0, 0.0},
+                            double pore_wake = 0.5) {
+  Lattice<double> lat = split_box(skip, body_force, pore_wake);
   Disc plug{wall_column + 0.5, 24.0, 0.0, 0.0, 0.0, 2.0};
   plug.motion = Motion::Moving;
   lat.add_disc(plug);
@@ -119,27 +125,62 @@ TEST(ClosedPores, AMovingPlugKeepsThePocketOpen) {
 
 } // namespace
 
-// Squeezing: the plug pushed slowly (1e-3 per step, half a node in all) into the pocket compresses
-// it. The lumped pore and the full lattice agree on the rise of the pocket's mean density within
-// 2 % (measured 0.8 %) and on the force on the plug within 15 % (measured 13 %): the lattice adds
-// the moving-wall term of the links on the pocket side, which the lumped pore, at rest, has not.
+// Squeezing: the plug pushed slowly (5e-4 per step, 0.3 nodes in all, under the wake distance of
+// 0.5) into the pocket compresses it. The lumped pore and the full lattice agree on the rise of the
+// pocket's mean density within 2 % (measured 0.64 %) and on the force on the plug within 5 %
+// (measured 1.9 %; the lattice adds the moving-wall term of the links on the pocket side, which
+// the lumped pore, at rest, has not). With a wake distance below the first move the pocket wakes
+// before it and the run is the full lattice's: density and force within 1e-6 (measured below 1e-10).
+namespace {
+void squeeze(bool skip, double pore_wake, double& density, double& force) {
+  Lattice<double> lat = plugged_box(skip, {0.0, 0.0}, pore_wake);
+  lat.step(1);
+  Disc plug = lat.disc(0);
+  plug.vx = 5e-4;
+  lat.update_disc(0, plug);
+  lat.step(500);
+  lat.reset_forces();
+  lat.step(100);
+  density = pocket_mean_density(lat);
+  force = lat.force(0)[0];
+}
+} // namespace
+
 TEST(ClosedPores, ALumpedPoreSqueezesLikeTheLattice) {
-  auto squeeze = [](bool skip, double& density, double& force) {
-    Lattice<double> lat = plugged_box(skip);
-    lat.step(1);
-    Disc plug = lat.disc(0);
-    plug.vx = 1e-3;
-    lat.update_disc(0, plug);
-    lat.step(500);
-    lat.reset_forces();
-    lat.step(100);
-    density = pocket_mean_density(lat);
-    force = lat.force(0)[0];
-  };
-  double rho_lumped, f_lumped, rho_full, f_full;
-  squeeze(true, rho_lumped, f_lumped);
-  squeeze(false, rho_full, f_full);
-  EXPECT_GT(rho_full - 1.0, 5e-3); // the squeeze is real
+  double rho_lumped, f_lumped, rho_full, f_full, rho_woken, f_woken;
+  squeeze(true, 0.5, rho_lumped, f_lumped);
+  squeeze(false, 0.5, rho_full, f_full);
+  squeeze(true, 1e-6, rho_woken, f_woken);
+  EXPECT_GT(rho_full - 1.0, 2e-3); // the squeeze is real
   EXPECT_NEAR((rho_lumped - 1.0) / (rho_full - 1.0), 1.0, 0.02);
-  EXPECT_NEAR(f_lumped / f_full, 1.0, 0.15);
+  EXPECT_NEAR(f_lumped / f_full, 1.0, 0.05);
+  EXPECT_NEAR((rho_woken - 1.0) / (rho_full - 1.0), 1.0, 1e-6);
+  EXPECT_NEAR(f_woken / f_full, 1.0, 1e-6);
+  std::printf("density rise lumped/full %.5f, woken/full %.10f; force lumped/full %.5f, woken/full "
+              "%.10f\n",
+              (rho_lumped - 1.0) / (rho_full - 1.0), (rho_woken - 1.0) / (rho_full - 1.0),
+              f_lumped / f_full, f_woken / f_full);
+}
+
+// A pore wakes once a disc beside it is pore_wake nodes from where it was when the pore closed:
+// the net displacement counts, so a disc that goes and comes back leaves it closed.
+TEST(ClosedPores, APoreWakesWhenADiscBesideItHasMovedTheWakeDistance) {
+  Lattice<double> lat = plugged_box(true, {0.0, 0.0}, 0.01);
+  lat.step(1);
+  const std::int64_t closed = lat.closed_pore_nodes();
+  ASSERT_GT(closed, 0);
+  auto move_to = [&lat](double x) {
+    Disc plug = lat.disc(0);
+    plug.x = x;
+    lat.update_disc(0, plug);
+    lat.step(1);
+  };
+  const double x0 = lat.disc(0).x;
+  for (double shift : {0.004, 0.008, 0.0, -0.008, 0.0, 0.009}) {
+    move_to(x0 + shift);
+    EXPECT_EQ(lat.closed_pore_nodes(), closed) << "shift " << shift;
+  }
+  move_to(x0 + 0.011);
+  EXPECT_EQ(lat.closed_pore_nodes(), 0);
+  EXPECT_EQ(lat.opened_nodes(), closed);
 }

@@ -51,6 +51,16 @@ TEST(Usage, BadSizesAndMagicRefused) {
             std::string::npos);
 }
 
+TEST(Usage, PoreWakeOutsideItsRangeRefused) {
+  // The lumped pore follows small motions only: (0, 1/2] lattice spacings.
+  for (double wake : {0.0, -1.0, 0.6, std::nan("")}) {
+    LatticeParams p = small();
+    p.pore_wake = wake;
+    const std::string m = message_of<hf::UsageError>([&] { Lattice<double> lat(p); });
+    EXPECT_NE(m.find("pore_wake"), std::string::npos) << m;
+  }
+}
+
 TEST(Usage, DiscOutsideDomainRefused) {
   Lattice<double> lat(small());
   const std::string m = message_of<hf::UsageError>([&] {

@@ -31,9 +31,6 @@ public:
   static constexpr std::int64_t min_parallel_nodes = 1 << 15;
   static constexpr int min_parallel_discs = 16;
   static constexpr std::size_t min_parallel_links = 1 << 13;
-  // A disc that jumps further than this (update_disc) opens the closed pores beside it: their
-  // lumped volume follows small motions only.
-  static constexpr double max_pore_jump = 0.5;
 
   explicit Lattice(const LatticeParams& params);
 
@@ -115,6 +112,7 @@ private:
   // give at that uniform density, and the disc's motion v changes the volume by v . face / c_s^2.
   struct Pore {
     double volume, mass;
+    bool awake = false; // opened: its nodes are fluid again
   };
   struct PoreFace {
     std::int32_t pore;
@@ -176,7 +174,7 @@ private:
   void add_pore_face(int k, int i, int j, std::size_t node); // closed_pores.cpp
   void apply_pore_pressure();                                // closed_pores.cpp
   void displace_pores(int k, double dx, double dy);          // closed_pores.cpp
-  void open_pores_beside(int k);                             // closed_pores.cpp
+  void wake_pores_beside(int k);                             // closed_pores.cpp
   void open_node(std::size_t node, bool refill);             // closed_pores.cpp
   void join_pores(const std::vector<std::int32_t>& fresh);   // closed_pores.cpp
   double pore_density(std::int32_t pore) const {
@@ -213,6 +211,7 @@ private:
   std::int64_t opened_nodes_ = 0;
   std::vector<std::int32_t> pore_of_; // pore of a ClosedPore node, -1 otherwise
   std::vector<Pore> pores_;
+  std::vector<std::vector<std::int32_t>> pore_nodes_; // per pore; some may have opened since
   std::vector<std::vector<PoreFace>> pore_faces_; // per disc
   bool mask_dirty_ = true;
   std::array<SideBoundary, 4> sides_;
@@ -226,6 +225,7 @@ private:
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
   std::vector<std::uint8_t> pfelt_;                          // see felt_fluid()
+  std::vector<std::array<double, 2>> pore_shift_; // displacement since the disc last woke pores
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)

@@ -22,9 +22,11 @@ struct LatticeParams {
   bool interpolated_walls = true;             // false: plain (staircase) bounce-back on disc links
   int threads = 0;                            // OpenMP threads, 0 = OpenMP's default
   // Leave out fluid at rest that no source, open side or moving wall reaches (closed pores) until
-  // a connection opens; each pore is lumped into one volume at rest whose pressure follows the
-  // discs that squeeze it (closed_pores.cpp).
+  // a connection opens or a disc beside it has travelled pore_wake nodes; meanwhile each pore is
+  // lumped into one volume at rest whose pressure follows the discs that squeeze it
+  // (closed_pores.cpp). pore_wake is in (0, 1/2]: the lumped volume follows small motions only.
   bool skip_closed = false;
+  double pore_wake = 0.5;
 };
 
 enum class Side : std::uint8_t { Left, Right, Bottom, Top };
