@@ -23,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   bool quick = false;
   int repetitions = 5;
-  std::string only;    // run only this case (cavity, moving_discs, porous); all when empty
+  std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
   int threads = 0;     // run only this thread count; 1 and 2 when 0
   int size = 0;        // cavity: only this lattice size; 1024 and 4096 when 0
 };
@@ -185,8 +185,10 @@ template <typename T> void moving_discs(int threads, const Options& o) {
 }
 
 // A fixed packing of overlapping discs leaving a fluid fraction of about 0.2: the step cost
-// relative to a full-lattice step should be at most 1.5 f.
-template <typename T> void porous(int threads, const Options& o) {
+// relative to a full-lattice step should be at most 1.5 f. The discs are curved walls (Yu et al.
+// 2003 links); with `mask` the same nodes are a static solid mask instead (plain bounce-back), as a
+// porous medium read from an image would be.
+template <typename T> void porous(int threads, bool mask, const Options& o) {
   const int n = 1024;
   LatticeParams p = bulk_params(n, threads);
   p.body_force = {1e-6, 0.0};
@@ -198,16 +200,26 @@ template <typename T> void porous(int threads, const Options& o) {
   while (double(lat.fluid_nodes()) / (double(n) * n) > target) {
     for (int m = 0; m < 200; ++m) lat.add_disc(Disc{pos(rng), pos(rng), 0, 0, 0, rad(rng)});
   }
+  const int discs = lat.disc_count();
+  if (mask) {
+    std::vector<std::uint8_t> kind;
+    lat.kind_field(kind);
+    lat = Lattice<T>(p);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        if (kind[std::size_t(j) * n + i] != std::uint8_t(NodeKind::Fluid)) lat.set_solid(i, j, true);
+  }
   const double f = double(lat.fluid_nodes()) / (double(n) * n);
   const auto [fluid_rate, full_rate] = paired_mlups(lat, full, o);
   // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
   const double cost = f * full_rate / fluid_rate;
-  std::string line = common("porous", precision<T>(), threads, n, n, fluid_rate, full_rate);
+  std::string line =
+      common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, fluid_rate, full_rate);
   char extra[160];
   std::snprintf(extra, sizeof extra,
                 ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "
                 "\"cost_over_fluid_fraction\": %.2f",
-                lat.disc_count(), f, cost, cost / f);
+                mask ? 0 : discs, f, cost, cost / f);
   print(line + extra);
 }
 
@@ -227,7 +239,8 @@ int main(int argc, char** argv) {
       o.size = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
-          "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous] [--threads N] "
+          "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous|porous_mask] "
+          "[--threads N] "
           "[--size N]\n  one JSON object per line: case, precision, threads, nx, ny, mlups, "
           "ceiling_mlups, fraction\n");
       return 0;
@@ -251,7 +264,8 @@ int main(int argc, char** argv) {
       }
   for (int threads : thread_counts) {
     if (wanted("moving_discs")) moving_discs<double>(threads, o);
-    if (wanted("porous")) porous<double>(threads, o);
+    if (wanted("porous")) porous<double>(threads, false, o);
+    if (wanted("porous_mask")) porous<double>(threads, true, o);
   }
   return 0;
 }

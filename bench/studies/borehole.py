@@ -24,8 +24,6 @@ import sys
 import tomllib
 from pathlib import Path
 
-import h5py
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
@@ -38,17 +36,6 @@ def options(ap):
                     help="lattice nodes across the box (dx = width / nx); the largest is the reference")
     ap.add_argument("--bonds-time", type=float, default=None,
                     help="model time at which the broken bonds are counted (default: the case's end time)")
-
-
-def interp(t, ts, vs):
-    """Linear interpolation in a sorted series (numpy is not needed for one value)."""
-    if t <= ts[0]:
-        return vs[0]
-    for k in range(1, len(ts)):
-        if ts[k] >= t:
-            w = (t - ts[k - 1]) / (ts[k] - ts[k - 1])
-            return vs[k - 1] + w * (vs[k] - vs[k - 1])
-    return vs[-1]
 
 
 def main():
@@ -75,26 +62,15 @@ def main():
         ny = int(round(height / dx))
         tau = 0.5 + (tau0 - 0.5) * dx0 / dx
         name = "nx%d" % nx
-        sets = {"lbm.nx": nx, "lbm.ny": ny, "lbm.dx": repr(dx), "lbm.tau": repr(tau), "lbm.threads": 1}
+        # The lattice itself is measured here, every pore in it (skipping.py measures the skipping).
+        sets = {"lbm.nx": nx, "lbm.ny": ny, "lbm.dx": repr(dx), "lbm.tau": repr(tau), "lbm.threads": 1,
+                "lbm.skip_closed_pores": "false"}
         run_dir = folders(name)
         res = common.run(args.bin, "orchestrator", case, sets, run_dir, name, args.timeout)
-        series = common.read_csv(run_dir / "series.csv", name)
-        ts = [float(r["time"]) for r in series]
-        if ts[-1] < end_time * (1 - 1e-9):
-            raise common.RunFailed("run %s stopped at t = %g before %g" % (name, ts[-1], end_time))
-        with h5py.File(common.need(run_dir / "dem.h5", name), "r") as dem:
-            events = dem["events"]["time"][...]
-        if len(events) == 0:
-            raise common.RunFailed("run %s broke no bond: no breakdown pressure" % name)
-        t_first = float(events[0])
-        p_break = common.finite(interp(t_first, ts, [float(r["borehole_pressure"]) for r in series]),
-                                "breakdown pressure", name)
-        # The last row at or before the counting time (rows are one window apart).
-        bonds = [int(r["broken_bonds"]) for r, t in zip(series, ts) if t <= bonds_time * (1 + 1e-9)][-1]
-        rows.append({"nx": nx, "ny": ny, "dx": dx, "tau": tau, "window": float(series[0]["time"]),
-                     "windows": len(series), "wall_s": res["wall_s"], "cpu_s": res["cpu_s"],
-                     "t_first_break": t_first, "breakdown_pressure": p_break, "broken_bonds": bonds,
-                     "broken_bonds_total": len(events), "version": version})
+        m = common.fracture_measures(run_dir, name, end_time, bonds_time)
+        rows.append(dict(m, nx=nx, ny=ny, dx=dx, tau=tau, wall_s=res["wall_s"], cpu_s=res["cpu_s"],
+                         version=version))
+        t_first, p_break, bonds = m["t_first_break"], m["breakdown_pressure"], m["broken_bonds"]
         common.log("  %-7s dx %.5f tau %.4f  %7.2f s wall %7.2f s CPU  first break t %.4g p %.5g  "
                    "bonds(t=%g) %d" % (name, dx, tau, res["wall_s"], res["cpu_s"], t_first, p_break,
                                        bonds_time, bonds))

@@ -151,6 +151,44 @@ def read_csv(path, name):
     return rows
 
 
+def interp(t, ts, vs):
+    """Linear interpolation in a sorted series (numpy is not needed for one value)."""
+    if t <= ts[0]:
+        return vs[0]
+    for k in range(1, len(ts)):
+        if ts[k] >= t:
+            w = (t - ts[k - 1]) / (ts[k] - ts[k - 1])
+            return vs[k - 1] + w * (vs[k] - vs[k - 1])
+    return vs[-1]
+
+
+def fracture_measures(run_dir, name, end_time, bonds_time):
+    """What a borehole run is judged by, from its series.csv and dem.h5.
+
+    breakdown_pressure: the borehole pressure (interpolated in time) when the first bond breaks;
+    broken_bonds: the count at bonds_time (the last row at or before it); mean_active_nodes: the
+    LBM's updated nodes averaged over the windows.
+    """
+    import h5py  # only the fracture studies need it
+
+    series = read_csv(Path(run_dir) / "series.csv", name)
+    ts = [float(r["time"]) for r in series]
+    if ts[-1] < end_time * (1 - 1e-9):
+        raise RunFailed("run %s stopped at t = %g before %g" % (name, ts[-1], end_time))
+    with h5py.File(need(Path(run_dir) / "dem.h5", name), "r") as dem:
+        events = dem["events"]["time"][...]
+    if len(events) == 0:
+        raise RunFailed("run %s broke no bond: no breakdown pressure" % name)
+    t_first = float(events[0])
+    p_break = finite(interp(t_first, ts, [float(r["borehole_pressure"]) for r in series]),
+                     "breakdown pressure", name)
+    bonds = [int(r["broken_bonds"]) for r, t in zip(series, ts) if t <= bonds_time * (1 + 1e-9)][-1]
+    active = [float(r["lbm_active_nodes"]) for r in series]
+    return {"window": float(series[0]["time"]), "windows": len(series), "t_first_break": t_first,
+            "breakdown_pressure": p_break, "broken_bonds": bonds, "broken_bonds_total": len(events),
+            "mean_active_nodes": sum(active) / len(active)}
+
+
 def finite(value, what, name):
     if not math.isfinite(value):
         raise RunFailed("run %s gave a non-finite %s (%r)" % (name, what, value))

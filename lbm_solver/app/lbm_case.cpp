@@ -115,9 +115,9 @@ Schema lbm_schema() {
                      "box must keep it false")
           .def("false"),
       Param::real("pore_wake", "1",
-                  "lattice spacings a disc beside a closed pore may travel before the pore "
-                  "wakes and the lattice takes over from the lumped pore")
-          .def("0.5")
+                  "lattice spacings a disc beside a closed pore may move from where it was when "
+                  "the pore closed before the pore wakes and the lattice takes over")
+          .def("0.01")
           .above(0)
           .at_most(0.5),
       Param::text("solid_mask", "HDF5 file:/dataset of (ny, nx) values, nonzero solid").def("\"\""),

@@ -26,7 +26,7 @@ struct LatticeParams {
   // lumped into one volume at rest whose pressure follows the discs that squeeze it
   // (closed_pores.cpp). pore_wake is in (0, 1/2]: the lumped volume follows small motions only.
   bool skip_closed = false;
-  double pore_wake = 0.5;
+  double pore_wake = 0.01;
 };
 
 enum class Side : std::uint8_t { Left, Right, Bottom, Top };
