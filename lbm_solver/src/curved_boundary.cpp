@@ -21,8 +21,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
   for (int a = 0; a < q; ++a) fa[a] = f(a);
   const T* density = density_.data();
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
-  for (int o = 0; o < nd; ++o) {
-    const int k = link_order_[static_cast<std::size_t>(o)];
+  for (int k = 0; k < nd; ++k) {
     const std::vector<Link>& links = links_[k];
     if (!links.empty()) pfelt_[k] = 1;
     // The disc's shift since its links were built: the cut points move, the links stay.

@@ -369,22 +369,10 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   }
   const int nd = disc_count();
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
-  bool rebuilt = link_order_.size() != static_cast<std::size_t>(nd);
-  for (int k = 0; k < nd && !rebuilt; ++k) rebuilt = pdirty_[k] != 0;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
     if (pdirty_[k]) build_links(k);
     pdirty_[k] = 0;
-  }
-  if (rebuilt) {
-    // The link pass visits the discs by rows of bins, left to right: neighbouring discs share
-    // lines of the population arrays (a pore's nodes link to every disc around it), which are
-    // then still in cache for the next disc.
-    link_order_.resize(static_cast<std::size_t>(nd));
-    for (int k = 0; k < nd; ++k) link_order_[static_cast<std::size_t>(k)] = k;
-    auto key = [this](int k) { return std::make_pair(int(by_[k]) / bin_size, bx_[k]); };
-    std::sort(link_order_.begin(), link_order_.end(),
-              [&](int a, int b) { return key(a) < key(b); });
   }
 #pragma omp parallel for schedule(dynamic, 32) num_threads(threads()) if (lattice_parallel)
   for (int j = 0; j < ny_; ++j)

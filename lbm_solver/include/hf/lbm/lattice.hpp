@@ -228,7 +228,6 @@ private:
   std::vector<std::array<double, 2>> pore_shift_; // displacement since the disc last woke pores
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
-  std::vector<int> link_order_; // the discs in the order the link pass visits them
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
   std::vector<std::int32_t> changed_; // nodes that changed side in the current geometry update
   static constexpr int bin_size = 16; // coarse grid of disc bounding boxes, for overlaps
