@@ -26,3 +26,8 @@ set_tests_properties(borehole_small_fracture PROPERTIES TIMEOUT 900)
 add_test(NAME stability_detectors
          COMMAND ${HYDROFRAC_PYTHON} ${PROJECT_SOURCE_DIR}/bench/stability/test_detectors.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(stability_detectors PROPERTIES TIMEOUT 300)
+
+# cases/borehole_small to t = 120, closed pores skipped and not: fewer nodes, the same fracture.
+add_test(NAME borehole_small_skipping
+         COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_skipping.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+set_tests_properties(borehole_small_skipping PROPERTIES TIMEOUT 600)
