@@ -77,6 +77,12 @@ bool is_known_dtype(std::uint8_t d) {
   return d >= 1 && d <= 7;
 }
 
+std::size_t Message::array_bytes() const {
+  std::size_t bytes = 0;
+  for (const Array& a : arrays) bytes += a.size();
+  return bytes;
+}
+
 std::string Message::label() const {
   return type_name(static_cast<std::uint16_t>(type)) + (is_reply() ? "|REPLY" : "");
 }

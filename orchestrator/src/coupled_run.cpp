@@ -192,6 +192,7 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
                  "sent forces for particle " + std::to_string(i) + " of " + std::to_string(n));
       health_.update_lbm(m);
       health_.particles_from_lbm = std::int64_t(forces_.size());
+      health_.bytes_from_lbm = std::int64_t(m.array_bytes());
       to_lbm_.felt(forces_);
     } else {
       // Every particle, or with send_moved only those that felt the fluid or moved.
@@ -351,6 +352,7 @@ void CoupledRun::window_serial(std::int64_t k) {
   Message step = cp::to_message(sent, MessageType::Step, k);
   step.set("t", t);
   health_.particles_to_lbm = std::int64_t(sent.size());
+  health_.bytes_to_lbm = std::int64_t(step.array_bytes());
   send("lbm", std::move(step));
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
@@ -375,6 +377,7 @@ void CoupledRun::window_parallel(std::int64_t k) {
   Message step = cp::to_message(sent, MessageType::Step, k);
   step.set("t", t);
   health_.particles_to_lbm = std::int64_t(sent.size());
+  health_.bytes_to_lbm = std::int64_t(step.array_bytes());
   send("lbm", std::move(step));
   // The DEM advances with the forces of the previous window (none before the first).
   Message dstep = cp::to_message(forces_, MessageType::Step, k);

@@ -49,7 +49,8 @@ SeriesFile::SeriesFile(const std::string& path) : file_(std::fopen(path.c_str(),
   if (!file_) throw RunError(path + ": cannot create the series file");
   std::fprintf(file_,
                "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
-               "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm\n");
+               "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm,"
+               "bytes_to_lbm,bytes_from_lbm\n");
 }
 
 SeriesFile::~SeriesFile() {
@@ -57,12 +58,13 @@ SeriesFile::~SeriesFile() {
 }
 
 void SeriesFile::add(std::int64_t window, double t, const Health& h) {
-  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g,%lld,%lld,%lld,%lld\n",
+  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g,%lld,%lld,%lld,%lld,%lld,%lld\n",
                static_cast<long long>(window), t, static_cast<long long>(h.broken_bonds),
                h.borehole_pressure, h.injected_mass, h.max_mach, h.kinetic_energy,
                static_cast<long long>(h.active_nodes), static_cast<long long>(h.particles_from_dem),
                static_cast<long long>(h.particles_to_lbm),
-               static_cast<long long>(h.particles_from_lbm));
+               static_cast<long long>(h.particles_from_lbm), static_cast<long long>(h.bytes_to_lbm),
+               static_cast<long long>(h.bytes_from_lbm));
 }
 
 void SeriesFile::flush() {

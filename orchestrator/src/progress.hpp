@@ -15,9 +15,10 @@ struct Health {
   double lbm_compute_s = 0, dem_compute_s = 0; // of the last window
   // The work and the exchange of the last window: fluid nodes the LBM updated (-1 if it does not
   // say), the particles whose state came from the DEM and went to the LBM, and whose forces came
-  // back from the LBM.
+  // back from the LBM; and the array bytes of the STEP to the LBM and of its RESULT.
   std::int64_t active_nodes = -1, particles_from_dem = 0, particles_to_lbm = 0,
                particles_from_lbm = 0;
+  std::int64_t bytes_to_lbm = 0, bytes_from_lbm = 0;
   void update_lbm(const cp::Message& result);
   void update_dem(const cp::Message& result);
 };

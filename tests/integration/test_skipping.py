@@ -7,7 +7,10 @@ Skipping must leave out work and keep what the case measures:
   - the broken bonds at t = 120 agree within 5 % (measured 61 and 61; this small sample's count
     moves by a few per cent under any small change, see the case README);
   - the particles' exchange: every particle borders fluid here, so each window carries all of them
-    both ways, with skipping as without.
+    both ways, with skipping as without;
+  - on a lattice four times coarser (dx = 0.25, where the smallest grains sit in pores with no node)
+    only the grains that border fluid are exchanged after the first window, and the messages'
+    bytes follow their count (a fixed number of bytes per particle each way).
 
     test_skipping.py BIN_DIR REPO_ROOT
 """
@@ -24,19 +27,24 @@ BIN = ROOT = None
 END_TIME = 120.0
 
 
-def run(folder, skip):
+def run(folder, skip, end_time=END_TIME, extra=()):
     case = os.path.join(ROOT, "cases", "borehole_small", "case.toml")
     cmd = [os.path.join(BIN, "orchestrator"), case, "--set", "output.folder=" + folder,
-           "--set", "coupling.end_time=%g" % END_TIME, "--set", "output.interval=%g" % END_TIME,
+           "--set", "coupling.end_time=%g" % end_time, "--set", "output.interval=%g" % end_time,
            "--set", "lbm.threads=1", "--set", "lbm.skip_closed_pores=" + ("true" if skip else "false")]
+    for kv in extra:
+        cmd += ["--set", kv]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     if p.returncode != 0:
         raise AssertionError("the run failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr[-3000:]))
     with open(os.path.join(folder, "series.csv")) as f:
         series = list(csv.DictReader(f))
     with h5py.File(os.path.join(folder, "dem.h5"), "r") as dem:
-        first = float(dem["events"]["time"][0])
+        events = dem["events"]["time"][...]
+    first = float(events[0]) if len(events) else float("inf")
     ts = [float(r["time"]) for r in series]
+    if first > ts[-1]:
+        return {"series": series}
     k = next(i for i, t in enumerate(ts) if t >= first)
     w = (first - ts[k - 1]) / (ts[k] - ts[k - 1])
     p_break = (1 - w) * float(series[k - 1]["borehole_pressure"]) + w * float(series[k]["borehole_pressure"])
@@ -73,6 +81,25 @@ class Skipping(unittest.TestCase):
             n = int(r["particles_from_dem"])
             self.assertEqual(int(r["particles_to_lbm"]), n)
             self.assertEqual(int(r["particles_from_lbm"]), n)
+
+
+class ExchangeOnACoarseLattice(unittest.TestCase):
+    def test_only_bordering_particles_are_exchanged_and_bytes_follow(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            series = run(os.path.join(tmp, "coarse"), True, 20.0,
+                         ("lbm.nx=100", "lbm.ny=100", "lbm.dx=0.25", "lbm.tau=0.575"))["series"]
+        rows = [{k: int(float(v)) for k, v in r.items() if k.startswith(("particles", "bytes"))} for r in series]
+        n = rows[0]["particles_to_lbm"]  # the first window carries every particle
+        print("particles %d; window 2: %d to the LBM (%d bytes), %d back (%d bytes)"
+              % (n, rows[1]["particles_to_lbm"], rows[1]["bytes_to_lbm"], rows[1]["particles_from_lbm"],
+                 rows[1]["bytes_from_lbm"]))
+        self.assertLess(rows[0]["particles_from_lbm"], n)  # some grains border no fluid node
+        per_to = rows[0]["bytes_to_lbm"] / rows[0]["particles_to_lbm"]
+        per_from = rows[0]["bytes_from_lbm"] / rows[0]["particles_from_lbm"]
+        for r in rows[1:]:
+            self.assertLess(r["particles_to_lbm"], n)
+            self.assertEqual(r["bytes_to_lbm"], per_to * r["particles_to_lbm"])
+            self.assertEqual(r["bytes_from_lbm"], per_from * r["particles_from_lbm"])
 
 
 if __name__ == "__main__":

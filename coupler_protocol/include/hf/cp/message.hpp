@@ -106,6 +106,8 @@ struct Message {
     if (!out.empty()) std::memcpy(out.data(), a.bytes(), a.size());
   }
   bool has_array(const std::string& name) const;
+  // The bytes of all its arrays: what the message costs on the wire, less header and metadata.
+  std::size_t array_bytes() const;
   const Array& find_array(const std::string& name, DType dtype, int components) const;
 
   // Metadata access; the getters throw ProtocolError naming the key when it is missing or
