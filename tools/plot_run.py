@@ -90,11 +90,13 @@ def fig_pressure(lbm, out, n):
     x0, y0 = float(lbm.attrs["x0"]), float(lbm.attrs["y0"])
     extent = (x0, x0 + nx * dx, y0, y0 + ny * dx)
     fields = [lbm["fields"][g] for g in groups]
+    # Fluid is node kind 0, and 3 where closed pores are skipped (each at its lumped pressure).
+    wet = [np.isin(f["kind"][...], (0, 3)) for f in fields]
     # A few pressure spikes in sub-node pores would wash out the scale: clip at the 99.5th percentile.
-    pmax = max(np.percentile(f["p"][...][f["kind"][...] == 0], 99.5) for f in fields) or 1.0
+    pmax = max(np.percentile(f["p"][...][w], 99.5) for f, w in zip(fields, wet)) or 1.0
     fig, axes = plt.subplots(1, len(groups), figsize=(4 * len(groups), 4.2), squeeze=False)
-    for ax, f in zip(axes[0], fields):
-        p = np.ma.masked_where(f["kind"][...] != 0, f["p"][...])
+    for ax, f, w in zip(axes[0], fields, wet):
+        p = np.ma.masked_where(~w, f["p"][...])
         im = ax.imshow(p, origin="lower", extent=extent, cmap="viridis", vmin=0, vmax=pmax,
                        interpolation="nearest")
         ax.set_facecolor("0.15")
