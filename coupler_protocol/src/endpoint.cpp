@@ -2,6 +2,8 @@
 #include "hf/cp/codec.hpp"
 #include "hf/cp/protocol_error.hpp"
 
+#include <malloc.h>
+
 #include <filesystem>
 #include <system_error>
 
@@ -12,7 +14,22 @@ using Clock = std::chrono::steady_clock;
 // Polls are sliced so that liveness checks run at least this often while waiting.
 constexpr Millis kPollSlice(20);
 
+// ZeroMQ allocates each received frame; a window's arrays are a few hundred kB, which glibc
+// serves by mmap, or from a thread arena that it shrinks again, so every message paid its page
+// faults anew (on borehole_paper a third of the window loop went to messages). Frames below
+// 64 MiB now come from the heap, and freed memory stays there for the next window: the messages'
+// time halved. Once per process, before the first socket.
+void keep_frames_in_heap() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)done;
+}
+
 void configure(zmq::socket_t& s) {
+  keep_frames_in_heap();
   s.set(zmq::sockopt::linger, 1000);
   s.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(kMaxFrameBytes));
 }
