@@ -3,10 +3,11 @@ add_library(hf_common src/schema.cpp src/case_file.cpp src/h5_file.cpp src/xdmf.
 target_include_directories(hf_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hf_common PUBLIC toml11::toml11 PRIVATE hdf5::hdf5)
 
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE HF_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HF_GIT_HASH)
-  set(HF_GIT_HASH "unknown")
-endif()
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/hf/version.hpp @ONLY)
+set(HF_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/hf/version.hpp)
+add_custom_target(hf_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${HF_VERSION_HEADER}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/write_version.cmake
+  BYPRODUCTS ${HF_VERSION_HEADER}
+  COMMENT "version header")
+add_dependencies(hf_common hf_version)
 target_include_directories(hf_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
