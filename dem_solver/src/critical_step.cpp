@@ -136,7 +136,14 @@ StabilityEstimate estimate_critical_step(const StabilityInputs& in) {
   const std::size_t light =
       static_cast<std::size_t>(std::min_element(p.m.begin(), p.m.end()) - p.m.begin());
   const double kn = in.law->normal_stiffness(p.r[light], p.r[light]);
-  const double two_body = std::max(2.0 * kn, 6.0 * kn * in.law->ks_over_kn) / p.m[light];
+  double two_body = std::max(2.0 * kn, 6.0 * kn * in.law->ks_over_kn) / p.m[light];
+  // A wall contact still to form by the lightest disc: normal kn_w / m, tangential with rotation
+  // ks_w (1 / m + r^2 / I) = 3 ks_w / m. Only a wall stiffer than the contact law outruns the
+  // pair above; without it a pile falling onto stiff walls blew up at half the critical step.
+  for (const Wall& wall : *in.walls) {
+    const double kw = wall.kn > 0.0 ? wall.kn : kn;
+    two_body = std::max(two_body, std::max(kw, 3.0 * kw * in.law->ks_over_kn) / p.m[light]);
+  }
 
   const double bound = std::max(terms.gershgorin(), two_body);
   const double estimate = std::min(bound, std::max(terms.power_iteration(2000, 1e-7), two_body));

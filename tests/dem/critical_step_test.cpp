@@ -114,6 +114,36 @@ TEST(CriticalStep, BondedLatticeStableBelowTheEstimate) {
   EXPECT_LT(sys.energy().total(), 2.0 * e0);
 }
 
+// A disc that meets a wall 1000 times stiffer than its contacts only later: the critical step
+// counts that wall from the start, within 1e-12 of the single spring's limit 2 sqrt(m / k_w),
+// and a drop onto it at half that step bounces back with its energy (tolerance 5 %; counted
+// from the contact law alone the step was 22 times longer, and such a drop blew up).
+TEST(CriticalStep, AStiffWallMetLaterSetsTheStep) {
+  Particles p;
+  p.add(0.0, 2.0, 0.5, 1.0);
+  p.vy[0] = -1.0;
+  ContactLaw law;
+  law.kn = 1.0e3;
+  law.ks_over_kn = 0.0;
+  SimulationParams prm;
+  prm.safety_factor = 1.0;
+  System sys(std::move(p), law, prm);
+  Wall floor;
+  floor.kn = 1.0e6;
+  sys.add_wall(floor);
+  const double m = M_PI * 0.25;
+  const double ref = 2.0 * std::sqrt(m / 1.0e6);
+  std::printf("stiff wall met later: dt_crit %.10e (ref %.10e)\n", sys.critical_time_step(), ref);
+  EXPECT_NEAR(sys.critical_time_step() / ref, 1.0, 1e-12);
+  sys.set_time_step(0.5 * sys.critical_time_step());
+  const double e0 = sys.energy().total();
+  sys.step(static_cast<std::int64_t>(3.0 / sys.time_step()));
+  std::printf("after the bounce: vy %.4f, energy ratio %.4f\n", sys.particles().vy[0],
+              sys.energy().total() / e0);
+  EXPECT_GT(sys.particles().vy[0], 0.0); // it bounced
+  EXPECT_NEAR(sys.energy().total() / e0, 1.0, 0.05);
+}
+
 // A state gone non-finite is a run-time failure, reported as RunError naming a particle.
 TEST(CriticalStep, NonFiniteStateIsARunError) {
   System sys = two_discs(0.5);
