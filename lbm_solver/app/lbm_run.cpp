@@ -198,7 +198,8 @@ private:
                      std::to_string(case_.y0 + d.y * u.dx()) +
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
-    const double mach = std::hypot(d.vx, d.vy) / std::sqrt(d2q9::cs2);
+    // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
+    const double mach = std::sqrt(d.vx * d.vx + d.vy * d.vy) / std::sqrt(d2q9::cs2);
     if (!(mach <= p.max_mach))
       throw RunError(who + "moves at " +
                      std::to_string(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +

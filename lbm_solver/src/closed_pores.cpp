@@ -132,7 +132,8 @@ template <typename T> void Lattice<T>::displace_pores(int k, double dx, double d
   // left out is that drag's integral, about rho0 pore_wake per link.
   pore_shift_[k][0] += dx;
   pore_shift_[k][1] += dy;
-  if (std::hypot(pore_shift_[k][0], pore_shift_[k][1]) > params_.pore_wake) {
+  const double sx = pore_shift_[k][0], sy = pore_shift_[k][1];
+  if (sx * sx + sy * sy > params_.pore_wake * params_.pore_wake) {
     wake_pores_beside(k);
     return;
   }

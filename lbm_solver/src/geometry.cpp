@@ -85,7 +85,7 @@ template <typename T> void Lattice<T>::move_discs() {
                      std::to_string(std::hypot(pvx_[k], pvy_[k])) +
                      " nodes per step): it moves too fast for the lattice or went through a wall; "
                      "lower the particle's speed or the DEM time step");
-    ptravel_[k] += std::hypot(pvx_[k], pvy_[k]);
+    ptravel_[k] += std::sqrt(pvx_[k] * pvx_[k] + pvy_[k] * pvy_[k]);
     // Only nodes within the distance travelled since the last paint can have changed side.
     if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);
     moved = true;

@@ -175,7 +175,10 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
               d.y <= ny_,
           name + ": centre outside the domain");
   require(bool(pinverse_[k]) == d.inverse, name + ": cannot change between disc and inverse disc");
-  const double jump = std::hypot(d.x - px_[k], d.y - py_[k]) + std::abs(d.radius - pr_[k]);
+  // Called for every particle every window: sqrt, not hypot (no overflow to guard against here,
+  // the centre was checked above).
+  const double jx = d.x - px_[k], jy = d.y - py_[k];
+  const double jump = std::sqrt(jx * jx + jy * jy) + std::abs(d.radius - pr_[k]);
   pvx_[k] = d.vx;
   pvy_[k] = d.vy;
   pomega_[k] = d.omega;
