@@ -191,17 +191,20 @@ private:
   void check_particle(std::uint32_t i, const Disc& d, std::uint64_t window) const {
     const UnitConverter& u = *case_.units;
     const LatticeParams& p = case_.params;
-    const std::string who =
-        "particle " + std::to_string(i) + " at the start of window " + std::to_string(window) + " ";
+    // Every particle every window: the message is built only for a particle that fails.
+    auto who = [&] {
+      return "particle " + std::to_string(i) + " at the start of window " + std::to_string(window) +
+             " ";
+    };
     if (!(d.x >= 0.0 && d.x <= p.nx && d.y >= 0.0 && d.y <= p.ny))
-      throw RunError(who + "is at (" + std::to_string(case_.x0 + d.x * u.dx()) + ", " +
+      throw RunError(who() + "is at (" + std::to_string(case_.x0 + d.x * u.dx()) + ", " +
                      std::to_string(case_.y0 + d.y * u.dx()) +
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
     // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
     const double mach = std::sqrt(d.vx * d.vx + d.vy * d.vy) / std::sqrt(d2q9::cs2);
     if (!(mach <= p.max_mach))
-      throw RunError(who + "moves at " +
+      throw RunError(who() + "moves at " +
                      std::to_string(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +
                      std::to_string(mach) + " on the lattice (limit " + std::to_string(p.max_mach) +
                      "): the fluid cannot follow it; lower the forces that drive it, or tau (a "
