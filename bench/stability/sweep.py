@@ -682,7 +682,9 @@ COUPLED = ["lbm.threads=1", "coupling.step_deadline=%r" % COUPLED_STEP_DEADLINE]
 def borehole_injection(ctx, rate, ceiling):
     # Long enough to reach the ceiling and hold it a while, at most 60 (a fifth of the case).
     end = min(60.0, ceiling / rate + 10.0)
-    sets = ["lbm.injection.rate=%r" % rate, "lbm.injection.ceiling=%r" % ceiling,
+    # Measured with every pore in the lattice (the case now skips closed pores by default).
+    sets = ["lbm.skip_closed_pores=false",
+            "lbm.injection.rate=%r" % rate, "lbm.injection.ceiling=%r" % ceiling,
             "coupling.end_time=%r" % end, "output.interval=%r" % (end / 4)] + COUPLED
     return Point(sets, end)
 
@@ -708,8 +710,10 @@ def borehole_dx(ctx, dx, density):
     lbm = c["lbm"]
     end = 40.0
     steps = end / lbm_dt(lbm["tau"], dx, lbm["nu"])
-    # A ramp ten times the case's: the rock breaks (at about 1e-3) within the shortened run.
-    sets = ["lbm.dx=%r" % dx, "lbm.nx=%d" % n, "lbm.ny=%d" % n, "dem.density=%r" % density,
+    # A ramp ten times the case's: the rock breaks (at about 1e-3) within the shortened run. Every
+    # pore in the lattice, as measured (the case now skips closed pores by default).
+    sets = ["lbm.skip_closed_pores=false", "lbm.dx=%r" % dx, "lbm.nx=%d" % n, "lbm.ny=%d" % n,
+            "dem.density=%r" % density,
             "lbm.injection.rate=2.0e-4", "coupling.end_time=%r" % end,
             "output.interval=10.0"] + COUPLED
     rmin = c["dem"]["packing"]["r_min"]

@@ -2,7 +2,9 @@
 #include "hf/cp/codec.hpp"
 #include "hf/cp/protocol_error.hpp"
 
+#ifdef __GLIBC__
 #include <malloc.h>
+#endif
 
 #include <filesystem>
 #include <system_error>
@@ -17,15 +19,17 @@ constexpr Millis kPollSlice(20);
 // ZeroMQ allocates each received frame; a window's arrays are a few hundred kB, which glibc
 // serves by mmap, or from a thread arena that it shrinks again, so every message paid its page
 // faults anew (on borehole_paper a third of the window loop went to messages). Frames below
-// 64 MiB now come from the heap, and freed memory stays there for the next window: the messages'
-// time halved. Once per process, before the first socket.
+// 32 MiB (glibc's largest mmap threshold on 64-bit) now come from the heap, and freed memory
+// stays there for the next window: the messages' time halved. The trim threshold is set only if
+// the mmap threshold was taken, since setting either turns glibc's own adjustment off. Once per
+// process, before the first socket; elsewhere than glibc nothing changes.
 void keep_frames_in_heap() {
+#ifdef __GLIBC__
   static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-    return true;
+    return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 128 << 20) == 1;
   }();
   (void)done;
+#endif
 }
 
 void configure(zmq::socket_t& s) {

@@ -144,9 +144,7 @@ template <typename T> void Lattice<T>::displace_pores(int k, double dx, double d
 
 template <typename T> void Lattice<T>::open_node(std::size_t node, bool refill) {
   // A pore's fluid starts moving at rest at the pore's density; a fresh node keeps its refill.
-  const std::int32_t pore = pore_of_[node];
-  if (refill) write_equilibrium(node, pore_density(pore), 0.0, 0.0);
-  if (pore >= 0) pores_[static_cast<std::size_t>(pore)].awake = true;
+  if (refill) write_equilibrium(node, pore_density(pore_of_[node]), 0.0, 0.0);
   kind_[node] = fluid;
   pore_of_[node] = -1;
   row_dirty_[static_cast<std::size_t>(row(node))] = 1;
@@ -154,18 +152,24 @@ template <typename T> void Lattice<T>::open_node(std::size_t node, bool refill) 
   ++opened_nodes_;
 }
 
-template <typename T> void Lattice<T>::wake_pores_beside(int k) {
-  // Every pore beside the disc opens at its density; the faces of the other discs on it are
-  // rebuilt before the next link pass (open_node marks the nodes as changed).
-  for (const PoreFace& f : pore_faces_[k]) {
-    const auto p = static_cast<std::size_t>(f.pore);
-    if (pores_[p].awake) continue;
-    for (const std::int32_t node : pore_nodes_[p]) {
-      const auto x = static_cast<std::size_t>(node);
-      if (kind_[x] == closed && pore_of_[x] == f.pore) open_node(x, true);
-    }
-    pores_[p].awake = true;
+template <typename T>
+void Lattice<T>::wake_pore(std::int32_t pore, const std::vector<std::int32_t>& fresh) {
+  // Every node of the pore opens at its density, also a piece a disc has cut off from the rest,
+  // which would otherwise stay closed with no pressure; fresh nodes (sorted) keep their refill.
+  // The faces of the discs on it are rebuilt before the next link pass (open_node marks the
+  // nodes as changed).
+  Pore& p = pores_[static_cast<std::size_t>(pore)];
+  if (p.awake) return;
+  for (const std::int32_t node : pore_nodes_[static_cast<std::size_t>(pore)]) {
+    const auto x = static_cast<std::size_t>(node);
+    if (kind_[x] == closed && pore_of_[x] == pore)
+      open_node(x, !std::binary_search(fresh.begin(), fresh.end(), node));
   }
+  p.awake = true;
+}
+
+template <typename T> void Lattice<T>::wake_pores_beside(int k) {
+  for (const PoreFace& f : pore_faces_[k]) wake_pore(f.pore, {});
   pore_faces_[k].clear();
   pore_shift_[k] = {0.0, 0.0};
 }
@@ -192,6 +196,7 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
   using namespace d2q9;
   // Fresh nodes came in closed; each one beside moving fluid opens everything closed it reaches.
   std::vector<std::size_t> stack;
+  std::vector<std::int32_t> touched;
   for (const std::int32_t start : fresh) {
     const auto s = static_cast<std::size_t>(start);
     if (kind_[s] != closed) continue;
@@ -199,7 +204,8 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
     for (int a = 1; a < q && !beside_fluid; ++a)
       beside_fluid = kind_[wrapped(column(s) + ex[a], row(s) + ey[a])] == fluid;
     if (!beside_fluid) continue;
-    // Flood the closed nodes, opening each as it is reached.
+    // Flood the closed nodes, opening each as it is reached; every pore it reaches wakes whole.
+    touched.clear();
     stack.assign(1, s);
     open_node(s, false);
     while (!stack.empty()) {
@@ -208,10 +214,14 @@ template <typename T> void Lattice<T>::open_pores(const std::vector<std::int32_t
       for (int a = 1; a < q; ++a) {
         const std::size_t nb = wrapped(column(node) + ex[a], row(node) + ey[a]);
         if (kind_[nb] != closed) continue;
+        if (pore_of_[nb] >= 0 &&
+            std::find(touched.begin(), touched.end(), pore_of_[nb]) == touched.end())
+          touched.push_back(pore_of_[nb]);
         open_node(nb, !std::binary_search(fresh.begin(), fresh.end(), std::int32_t(nb)));
         stack.push_back(nb);
       }
     }
+    for (const std::int32_t pore : touched) wake_pore(pore, fresh);
   }
   join_pores(fresh);
 }
@@ -302,6 +312,8 @@ template void Lattice<float>::displace_pores(int, double, double);
 template void Lattice<double>::displace_pores(int, double, double);
 template void Lattice<float>::open_node(std::size_t, bool);
 template void Lattice<double>::open_node(std::size_t, bool);
+template void Lattice<float>::wake_pore(std::int32_t, const std::vector<std::int32_t>&);
+template void Lattice<double>::wake_pore(std::int32_t, const std::vector<std::int32_t>&);
 template void Lattice<float>::wake_pores_beside(int);
 template void Lattice<double>::wake_pores_beside(int);
 template void Lattice<float>::apply_pore_pressure();

@@ -184,9 +184,14 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
   pomega_[k] = d.omega;
   pmoving_[k] = d.motion == Motion::Moving ? 1 : 0;
   if (jump > 0.0) {
-    displace_pores(k, d.x - px_[k], d.y - py_[k]);
-    // The links follow a moved centre by themselves (link_disc); a new radius needs new ones.
-    if (d.radius != pr_[k]) pdirty_[k] = 1;
+    // The links follow a moved centre by themselves (link_disc); a new radius needs new ones,
+    // and the lumped volume of a pore follows a moved surface only: a new radius wakes them.
+    if (d.radius != pr_[k]) {
+      pdirty_[k] = 1;
+      wake_pores_beside(k);
+    } else {
+      displace_pores(k, d.x - px_[k], d.y - py_[k]);
+    }
     px_[k] = d.x;
     py_[k] = d.y;
     pr_[k] = d.radius;

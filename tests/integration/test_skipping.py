@@ -44,8 +44,8 @@ def run(folder, skip, end_time=END_TIME, extra=()):
     first = float(events[0]) if len(events) else float("inf")
     ts = [float(r["time"]) for r in series]
     if first > ts[-1]:
-        return {"series": series}
-    k = next(i for i, t in enumerate(ts) if t >= first)
+        return {"series": series}  # no bond broke: no breakdown pressure
+    k = max(1, next(i for i, t in enumerate(ts) if t >= first))
     w = (first - ts[k - 1]) / (ts[k] - ts[k - 1])
     p_break = (1 - w) * float(series[k - 1]["borehole_pressure"]) + w * float(series[k]["borehole_pressure"])
     return {"series": series, "breakdown": p_break, "bonds": int(series[-1]["broken_bonds"]),
@@ -58,6 +58,9 @@ class Skipping(unittest.TestCase):
         cls.tmp = tempfile.TemporaryDirectory()
         cls.full = run(os.path.join(cls.tmp.name, "full"), False)
         cls.skip = run(os.path.join(cls.tmp.name, "skip"), True)
+        for name, r in (("full", cls.full), ("skipping", cls.skip)):
+            if "breakdown" not in r:
+                raise AssertionError("the run with %s broke no bond by t = %g" % (name, END_TIME))
         print("breakdown %.6g / %.6g, bonds at t = %g: %d / %d, mean active nodes %.0f / %.0f (full / skipping)"
               % (cls.full["breakdown"], cls.skip["breakdown"], END_TIME, cls.full["bonds"], cls.skip["bonds"],
                  cls.full["active"], cls.skip["active"]))

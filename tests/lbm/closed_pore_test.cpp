@@ -184,3 +184,27 @@ TEST(ClosedPores, APoreWakesWhenADiscBesideItHasMovedTheWakeDistance) {
   EXPECT_EQ(lat.closed_pore_nodes(), 0);
   EXPECT_EQ(lat.opened_nodes(), closed);
 }
+
+// The same through the lattice's own motion of a disc with a velocity (move_discs), and a new
+// radius, which the lumped volume cannot follow, wakes the pore at once.
+TEST(ClosedPores, APoreWakesByTheDiscsOwnMotionOrANewRadius) {
+  Lattice<double> moving = plugged_box(true, {0.0, 0.0}, 0.01);
+  moving.step(1);
+  const std::int64_t closed = moving.closed_pore_nodes();
+  ASSERT_GT(closed, 0);
+  Disc plug = moving.disc(0);
+  plug.vx = 0.004;
+  moving.update_disc(0, plug);
+  moving.step(2); // 0.008 nodes
+  EXPECT_EQ(moving.closed_pore_nodes(), closed);
+  moving.step(1); // 0.012 nodes
+  EXPECT_EQ(moving.closed_pore_nodes(), 0);
+
+  Lattice<double> grown = plugged_box(true, {0.0, 0.0}, 0.01);
+  grown.step(1);
+  Disc bigger = grown.disc(0);
+  bigger.radius += 1e-6;
+  grown.update_disc(0, bigger);
+  grown.step(1);
+  EXPECT_EQ(grown.closed_pore_nodes(), 0);
+}

@@ -112,7 +112,7 @@ private:
   // give at that uniform density, and the disc's motion v changes the volume by v . face / c_s^2.
   struct Pore {
     double volume, mass;
-    bool awake = false; // opened: its nodes are fluid again
+    bool awake = false; // woken: every node of it is fluid again
   };
   struct PoreFace {
     std::int32_t pore;
@@ -174,7 +174,8 @@ private:
   void add_pore_face(int k, int i, int j, std::size_t node); // closed_pores.cpp
   void apply_pore_pressure();                                // closed_pores.cpp
   void displace_pores(int k, double dx, double dy);          // closed_pores.cpp
-  void wake_pores_beside(int k);                             // closed_pores.cpp
+  void wake_pore(std::int32_t pore, const std::vector<std::int32_t>& fresh); // closed_pores.cpp
+  void wake_pores_beside(int k);                                             // closed_pores.cpp
   void open_node(std::size_t node, bool refill);             // closed_pores.cpp
   void join_pores(const std::vector<std::int32_t>& fresh);   // closed_pores.cpp
   double pore_density(std::int32_t pore) const {
@@ -225,7 +226,8 @@ private:
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
   std::vector<std::uint8_t> pfelt_;                          // see felt_fluid()
-  std::vector<std::array<double, 2>> pore_shift_; // displacement since the disc last woke pores
+  // Displacement of each disc since the pores were found or it last woke those beside it.
+  std::vector<std::array<double, 2>> pore_shift_;
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)

@@ -22,7 +22,8 @@ struct LatticeParams {
   bool interpolated_walls = true;             // false: plain (staircase) bounce-back on disc links
   int threads = 0;                            // OpenMP threads, 0 = OpenMP's default
   // Leave out fluid at rest that no source, open side or moving wall reaches (closed pores) until
-  // a connection opens or a disc beside it has travelled pore_wake nodes; meanwhile each pore is
+  // a connection opens or a disc beside it has moved pore_wake nodes (net, counted per disc since
+  // the pores were found or it last woke pores) or changed its radius; meanwhile each pore is
   // lumped into one volume at rest whose pressure follows the discs that squeeze it
   // (closed_pores.cpp). pore_wake is in (0, 1/2]: the lumped volume follows small motions only.
   bool skip_closed = false;
