@@ -24,8 +24,8 @@ struct Options {
   bool quick = false;
   int repetitions = 5;
   std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
-  int threads = 0;     // run only this thread count; 1 and 2 when 0
-  int size = 0;        // cavity: only this lattice size; 1024 and 4096 when 0
+  int threads = 0;  // run only this thread count; 1 and 2 when 0
+  int size = 0;     // cavity: only this lattice size; 1024 and 4096 when 0
 };
 
 double median(std::vector<double> v) {
@@ -207,7 +207,8 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
     lat = Lattice<T>(p);
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
-        if (kind[std::size_t(j) * n + i] != std::uint8_t(NodeKind::Fluid)) lat.set_solid(i, j, true);
+        if (kind[std::size_t(j) * n + i] != std::uint8_t(NodeKind::Fluid))
+          lat.set_solid(i, j, true);
   }
   const double f = double(lat.fluid_nodes()) / (double(n) * n);
   const auto [fluid_rate, full_rate] = paired_mlups(lat, full, o);

@@ -130,7 +130,8 @@ TEST(ClosedPores, AMovingPlugKeepsThePocketOpen) {
 // pocket's mean density within 2 % (measured 0.64 %) and on the force on the plug within 5 %
 // (measured 1.9 %; the lattice adds the moving-wall term of the links on the pocket side, which
 // the lumped pore, at rest, has not). With a wake distance below the first move the pocket wakes
-// before it and the run is the full lattice's: density and force within 1e-6 (measured below 1e-10).
+// before it and the run is the full lattice's: density and force within 1e-6 (measured below
+// 1e-10).
 namespace {
 void squeeze(bool skip, double pore_wake, double& density, double& force) {
   Lattice<double> lat = plugged_box(skip, {0.0, 0.0}, pore_wake);

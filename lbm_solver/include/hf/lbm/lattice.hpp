@@ -155,29 +155,29 @@ private:
   template <typename Fn> void for_band(int k, double r_in, double r_out, Fn&& fn) const;
 
   // Step phases, each in its own source file.
-  void move_discs();                                         // geometry.cpp
-  void paint_disc(int k, double margin, bool account);       // geometry.cpp
-  void settle_released(bool account);                        // geometry.cpp
-  void reclaim_overlapped();                                 // geometry.cpp
-  void mark_links_near_changes();                            // geometry.cpp
-  void build_bins(double margin);                            // geometry.cpp
-  const std::vector<int>& bin_of(std::size_t node) const;    // geometry.cpp
-  double surface_distance(int k, std::size_t node) const;    // geometry.cpp
-  bool covers(int k, std::size_t node) const;                // geometry.cpp
-  void build_links(int k);                                   // geometry.cpp
-  void build_mask_links();                                   // geometry.cpp
-  void rebuild_runs(int j);                                  // geometry.cpp
-  void refresh_geometry();                                   // geometry.cpp
-  bool open_side_at(int i, int j) const;                     // closed_pores.cpp
-  bool at_rest(std::size_t node) const;                      // closed_pores.cpp
-  void find_closed_pores();                                  // closed_pores.cpp
-  void add_pore_face(int k, int i, int j, std::size_t node); // closed_pores.cpp
-  void apply_pore_pressure();                                // closed_pores.cpp
-  void displace_pores(int k, double dx, double dy);          // closed_pores.cpp
+  void move_discs();                                                         // geometry.cpp
+  void paint_disc(int k, double margin, bool account);                       // geometry.cpp
+  void settle_released(bool account);                                        // geometry.cpp
+  void reclaim_overlapped();                                                 // geometry.cpp
+  void mark_links_near_changes();                                            // geometry.cpp
+  void build_bins(double margin);                                            // geometry.cpp
+  const std::vector<int>& bin_of(std::size_t node) const;                    // geometry.cpp
+  double surface_distance(int k, std::size_t node) const;                    // geometry.cpp
+  bool covers(int k, std::size_t node) const;                                // geometry.cpp
+  void build_links(int k);                                                   // geometry.cpp
+  void build_mask_links();                                                   // geometry.cpp
+  void rebuild_runs(int j);                                                  // geometry.cpp
+  void refresh_geometry();                                                   // geometry.cpp
+  bool open_side_at(int i, int j) const;                                     // closed_pores.cpp
+  bool at_rest(std::size_t node) const;                                      // closed_pores.cpp
+  void find_closed_pores();                                                  // closed_pores.cpp
+  void add_pore_face(int k, int i, int j, std::size_t node);                 // closed_pores.cpp
+  void apply_pore_pressure();                                                // closed_pores.cpp
+  void displace_pores(int k, double dx, double dy);                          // closed_pores.cpp
   void wake_pore(std::int32_t pore, const std::vector<std::int32_t>& fresh); // closed_pores.cpp
   void wake_pores_beside(int k);                                             // closed_pores.cpp
-  void open_node(std::size_t node, bool refill);             // closed_pores.cpp
-  void join_pores(const std::vector<std::int32_t>& fresh);   // closed_pores.cpp
+  void open_node(std::size_t node, bool refill);                             // closed_pores.cpp
+  void join_pores(const std::vector<std::int32_t>& fresh);                   // closed_pores.cpp
   double pore_density(std::int32_t pore) const {
     return pore >= 0 ? pores_[static_cast<std::size_t>(pore)].mass /
                            pores_[static_cast<std::size_t>(pore)].volume
@@ -213,7 +213,7 @@ private:
   std::vector<std::int32_t> pore_of_; // pore of a ClosedPore node, -1 otherwise
   std::vector<Pore> pores_;
   std::vector<std::vector<std::int32_t>> pore_nodes_; // per pore; some may have opened since
-  std::vector<std::vector<PoreFace>> pore_faces_; // per disc
+  std::vector<std::vector<PoreFace>> pore_faces_;     // per disc
   bool mask_dirty_ = true;
   std::array<SideBoundary, 4> sides_;
 
@@ -225,7 +225,7 @@ private:
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
-  std::vector<std::uint8_t> pfelt_;                          // see felt_fluid()
+  std::vector<std::uint8_t> pfelt_; // see felt_fluid()
   // Displacement of each disc since the pores were found or it last woke those beside it.
   std::vector<std::array<double, 2>> pore_shift_;
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
