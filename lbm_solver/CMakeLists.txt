@@ -6,6 +6,7 @@ add_library(hf_lbm
   src/curved_boundary.cpp
   src/side_boundaries.cpp
   src/stream_collide.cpp
+  src/compact_steps.cpp
   src/injection.cpp
   src/health.cpp
   src/units.cpp)

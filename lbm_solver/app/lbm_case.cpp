@@ -114,6 +114,11 @@ Schema lbm_schema() {
                      "a bonded rock, whose grains barely move: a disc free to move in a closed "
                      "box must keep it false")
           .def("false"),
+      Param::boolean("compact_steps",
+                     "step only the fluid nodes, in one list, while the geometry stays put and "
+                     "at most half the lattice is fluid (porous media from a solid mask); the same "
+                     "results bit for bit")
+          .def("true"),
       Param::real("pore_wake", "1",
                   "lattice spacings a disc beside a closed pore may move from where it was when "
                   "the pore closed before the pore wakes and the lattice takes over")
@@ -164,6 +169,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
   p.interpolated_walls = s.flag("interpolated_walls");
   p.skip_closed = s.flag("skip_closed_pores");
   p.pore_wake = s.real("pore_wake");
+  p.compact_steps = s.flag("compact_steps");
   p.threads = int(s.integer("threads"));
   const auto g = s.reals("gravity");
   // Guo forcing takes a force per unit volume: rho0 times the lattice acceleration.

@@ -366,6 +366,7 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   if (mask_dirty_) {
     build_mask_links();
     mask_dirty_ = false;
+    compact_.valid = false;
   }
   const int nd = disc_count();
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;

@@ -235,6 +235,13 @@ template <typename T> void Lattice<T>::step(int n) {
   // slots that fluid nodes will pull from solid and ghost nodes (curved links, mask links,
   // periodic copies, sides); then one fused stream-collide pass over the fluid runs, in place
   // (AA pattern, which flips the layout f() presents); then the source term.
+  if (pores_dirty_) find_closed_pores();
+  refresh_geometry();
+  stepped_compact_ = compact_eligible();
+  if (stepped_compact_) {
+    compact_step(n);
+    return;
+  }
   for (int s = 0; s < n; ++s) {
     if (pores_dirty_) find_closed_pores();
     move_discs();

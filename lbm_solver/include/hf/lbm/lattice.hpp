@@ -84,6 +84,8 @@ public:
   // Fluid nodes the last step updated, from the runs (cheap, unlike fluid_nodes()); and how many
   // closed-pore nodes have been opened so far.
   std::int64_t active_nodes() const { return active_nodes_; }
+  // Whether the last step() went over the fluid nodes alone (LatticeParams::compact_steps).
+  bool stepped_compact() const { return stepped_compact_; }
   std::int64_t opened_nodes() const { return opened_nodes_; }
 
   Health health() const { return health_; }
@@ -189,6 +191,9 @@ private:
   void apply_periodic();                                   // side_boundaries.cpp
   void apply_side(Side side);                              // side_boundaries.cpp
   void stream_collide();                                   // stream_collide.cpp
+  bool compact_eligible() const;                             // compact_steps.cpp
+  void build_compact();                                      // compact_steps.cpp
+  void compact_step(int n);                                  // compact_steps.cpp
   void inject();                                           // injection.cpp
   void check_health();                                     // health.cpp
   [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp
@@ -215,6 +220,18 @@ private:
   std::vector<std::vector<std::int32_t>> pore_nodes_; // per pore; some may have opened since
   std::vector<std::vector<PoreFace>> pore_faces_;     // per disc
   bool mask_dirty_ = true;
+  // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
+  // padded indices, the slots odd steps read, the dense addresses before an even step, and the
+  // populations, nine arrays of node.size().
+  struct Compact {
+    std::vector<std::int32_t> node, odd;
+    std::vector<std::ptrdiff_t> even;
+    AlignedBuffer<T> f;
+    bool valid = false;
+  };
+  Compact compact_;
+  bool stepped_compact_ = false;
+  static constexpr double max_compact_fraction = 0.5; // fluid nodes over all, for compact steps
   std::array<SideBoundary, 4> sides_;
 
   // Discs, structure-of-arrays.

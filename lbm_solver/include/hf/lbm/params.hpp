@@ -27,6 +27,10 @@ struct LatticeParams {
   // lumped into one volume at rest whose pressure follows the discs that squeeze it
   // (closed_pores.cpp). pore_wake is in (0, 1/2]: the lumped volume follows small motions only.
   bool skip_closed = false;
+  // Step the fluid nodes alone, in one list, where the geometry cannot move and at most half of
+  // the lattice is fluid (compact_steps.cpp); the same populations bit for bit, faster in porous
+  // scenes. False keeps the dense rows.
+  bool compact_steps = true;
   double pore_wake = 0.01;
 };
 

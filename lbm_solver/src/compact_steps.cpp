@@ -1,0 +1,178 @@
+// Steps over the fluid nodes alone, for a scene whose geometry cannot change within the call: no
+// discs, no injection, sides periodic or walls at rest, and few fluid nodes (a porous medium from
+// a solid mask). The dense rows pay for every short run of fluid; here the fluid nodes are one
+// list, updated in place in the AA pattern (Bailey et al. 2009) like the dense lattice: even
+// steps read and write a node's own nine slots, contiguous; odd steps go through one table of
+// the eight slots each node reads (and writes back), with plain bounce-back and the periodic wrap
+// folded in. The arithmetic is the dense kernel's, so the populations come out bit for bit the
+// same; the dense array is the state between calls.
+#include "hf/lbm/lattice.hpp"
+
+#include "collision.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace hf::lbm {
+
+template <typename T> bool Lattice<T>::compact_eligible() const {
+  // Closed pores change which nodes are fluid as they open; discs move.
+  if (!params_.compact_steps || params_.skip_closed || disc_count() > 0 ||
+      injection_.mode != InjectionMode::None)
+    return false;
+  for (const SideBoundary& b : sides_)
+    if (b.kind != BoundaryKind::Periodic &&
+        !(b.kind == BoundaryKind::Wall && b.velocity[0] == 0.0 && b.velocity[1] == 0.0))
+      return false;
+  // Odd steps gather and scatter: below about half fluid the dense rows cost more.
+  return double(active_nodes_) <= max_compact_fraction * double(nx_) * double(ny_);
+}
+
+template <typename T> void Lattice<T>::build_compact() {
+  using namespace d2q9;
+  Compact& c = compact_;
+  c.node.clear();
+  std::vector<std::int32_t> id(n_, -1);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      const std::size_t x = index(i, j);
+      if (kind_[x] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue;
+      id[x] = static_cast<std::int32_t>(c.node.size());
+      c.node.push_back(static_cast<std::int32_t>(x));
+    }
+  const std::size_t nf = c.node.size();
+  // Odd steps: direction a arrives at k from k - e_a, whose post-collision value of a sits in its
+  // own slot opp(a); where k - e_a is not fluid, the value bounces back from k's own slot a.
+  // Between an odd and an even step the dense array keeps that value where the dense odd step
+  // left it, before its boundary passes move it: post-collision (a, y) at y + e_a in slot a
+  // (beyond a periodic side, in the ghost beside y), or, bounced back, post-collision (opp(a), k)
+  // in the slot opp(a) of the solid node k - e_a. `even` is that dense address.
+  const auto stride = static_cast<std::ptrdiff_t>(stride_);
+  c.odd.assign((q - 1) * nf, 0);
+  c.even.assign(q * nf, 0);
+  for (std::size_t k = 0; k < nf; ++k) {
+    const auto x = static_cast<std::size_t>(c.node[k]);
+    const int i = column(x), j = row(x);
+    c.even[k] = static_cast<std::ptrdiff_t>(x);
+    for (int a = 1; a < q; ++a) {
+      const std::size_t y = wrapped(i - ex[a], j - ey[a]);
+      const std::int32_t up = id[y];
+      const std::ptrdiff_t shift = ex[a] + ey[a] * stride;
+      c.odd[(a - 1) * nf + k] = static_cast<std::int32_t>(
+          up >= 0 ? opposite[a] * nf + static_cast<std::size_t>(up) : a * nf + k);
+      c.even[a * nf + k] =
+          up >= 0 ? a * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(y) + shift
+                  : opposite[a] * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(x) -
+                        shift;
+    }
+  }
+  c.f = AlignedBuffer<T>(q * nf);
+  c.valid = true;
+}
+
+namespace {
+
+template <bool Forced, bool Odd, typename T> struct CompactKernel {
+  T* f;
+  const std::int32_t* odd;
+  std::size_t nf;
+  CollisionCoefficients<T> c;
+
+  // One step over every fluid node; returns the max |u|^2 and the count of bad nodes, as the
+  // dense bulk pass does.
+  void operator()(int threads, bool parallel, T& max_u2, std::int64_t& bad) const {
+    using namespace d2q9;
+    T mu2 = T(0);
+    std::int64_t nbad = 0;
+    constexpr T huge = std::numeric_limits<T>::max();
+    const auto n = static_cast<std::ptrdiff_t>(nf);
+    T* const g = f;
+    const std::int32_t* const table = odd;
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel)                 \
+    reduction(max : mu2) reduction(+ : nbad)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      // Even steps: the node's own slots, contiguous over k; odd steps: the table's.
+      std::ptrdiff_t slot[q];
+      slot[0] = k;
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) slot[a] = Odd ? table[(a - 1) * n + k] : a * n + k;
+      T fx[q];
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = g[slot[a]];
+      T rho, u2;
+      collide<Forced>(fx, c, rho, u2);
+      // Each value leaves through the slot its opposite came in by (in place, AA pattern).
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) g[slot[opposite[a]]] = fx[a];
+      mu2 = std::max(mu2, u2);
+      nbad += !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
+    }
+    max_u2 = mu2;
+    bad = nbad;
+  }
+};
+
+} // namespace
+
+template <typename T> void Lattice<T>::compact_step(int n) {
+  using namespace d2q9;
+  if (!compact_.valid) build_compact();
+  Compact& c = compact_;
+  const std::size_t nf = c.node.size();
+  // Before an odd step the compact slot a of node k is the dense raw slot a of k (each node's
+  // own slots after an even step); before an even step it is where build_compact says.
+  auto copy = [&](bool in) {
+    T* dense = pop_.data();
+    T* packed = c.f.data();
+    for (int a = 0; a < q; ++a)
+      for (std::size_t k = 0; k < nf; ++k) {
+        const std::size_t slot = a * nf + k;
+        const std::ptrdiff_t at = swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k]
+                                           : c.even[slot];
+        if (in)
+          packed[slot] = dense[at];
+        else
+          dense[at] = packed[slot];
+      }
+  };
+  copy(true);
+  const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
+  const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
+  const double limit_u2 = params_.max_mach * params_.max_mach * cs2;
+  for (int s = 0; s < n; ++s) {
+    T mu2 = T(0);
+    auto run = [&](auto kernel) {
+      kernel.f = c.f.data();
+      kernel.odd = c.odd.data();
+      kernel.nf = nf;
+      kernel.c = make_coefficients<T>(params_);
+      kernel(threads(), parallel, mu2, bad_nodes_);
+    };
+    if (forced && swapped_)
+      run(CompactKernel<true, true, T>{});
+    else if (forced)
+      run(CompactKernel<true, false, T>{});
+    else if (swapped_)
+      run(CompactKernel<false, true, T>{});
+    else
+      run(CompactKernel<false, false, T>{});
+    max_u2_ = double(mu2);
+    swapped_ = !swapped_;
+    ++step_;
+    ++force_steps_;
+    // check_health reads the dense array to say where a run went wrong.
+    if (bad_nodes_ != 0 || max_u2_ > limit_u2) copy(false);
+    check_health();
+  }
+  copy(false);
+  density_valid_ = false;
+}
+
+template bool Lattice<float>::compact_eligible() const;
+template bool Lattice<double>::compact_eligible() const;
+template void Lattice<float>::build_compact();
+template void Lattice<double>::build_compact();
+template void Lattice<float>::compact_step(int);
+template void Lattice<double>::compact_step(int);
+
+} // namespace hf::lbm

@@ -1,0 +1,80 @@
+// Compact steps (LatticeParams::compact_steps): a scene whose geometry stays put and that is at
+// most half fluid is stepped over its fluid nodes alone. The populations must come out bit for
+// bit as with the dense rows, through every phase of the AA pattern and across calls of step().
+#include "hf/lbm/lattice.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using namespace hf::lbm;
+
+// A random packing of solid squares leaving about 40 % fluid (checked below); periodic with a body force, or in
+// a box of walls at rest with a swirling start.
+template <typename T> Lattice<T> porous(bool compact, bool walled) {
+  LatticeParams p;
+  p.nx = 96;
+  p.ny = 80;
+  p.tau = 0.7;
+  p.collision = Collision::Trt;
+  p.compact_steps = compact;
+  if (!walled) p.body_force = {1e-5, -4e-6};
+  Lattice<T> lat(p);
+  if (walled)
+    for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+      lat.set_boundary(s, {BoundaryKind::Wall});
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> x(0, p.nx - 1), y(0, p.ny - 1), size(1, 4);
+  for (int m = 0; m < 900; ++m) {
+    const int i0 = x(rng), j0 = y(rng), w = size(rng);
+    for (int j = j0; j < std::min(p.ny, j0 + w); ++j)
+      for (int i = i0; i < std::min(p.nx, i0 + w); ++i) lat.set_solid(i, j, true);
+  }
+  if (walled)
+    for (int j = 0; j < p.ny; ++j)
+      for (int i = 0; i < p.nx; ++i)
+        if (lat.kind(i, j) == NodeKind::Fluid)
+          lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i),
+                                   0.02 * std::sin(0.2 * j), -0.02 * std::cos(0.15 * i));
+  return lat;
+}
+
+template <typename T> void expect_same(bool walled) {
+  Lattice<T> compact = porous<T>(true, walled);
+  Lattice<T> dense = porous<T>(false, walled);
+  const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
+  ASSERT_LT(fluid, 0.5) << "the scene must be eligible";
+  ASSERT_GT(fluid, 0.2);
+  // Calls of odd and even lengths: both AA phases start and end a call.
+  for (int n : {1, 2, 3, 1, 5, 4, 7}) {
+    compact.step(n);
+    dense.step(n);
+    ASSERT_TRUE(compact.stepped_compact());
+    ASSERT_FALSE(dense.stepped_compact());
+    for (int j = 0; j < 80; ++j)
+      for (int i = 0; i < 96; ++i) {
+        ASSERT_EQ(compact.density(i, j), dense.density(i, j)) << i << ", " << j;
+        const auto uc = compact.velocity(i, j), ud = dense.velocity(i, j);
+        ASSERT_EQ(uc[0], ud[0]) << i << ", " << j;
+        ASSERT_EQ(uc[1], ud[1]) << i << ", " << j;
+      }
+  }
+  EXPECT_EQ(compact.total_mass(), dense.total_mass());
+  EXPECT_EQ(compact.health().max_mach, dense.health().max_mach);
+  EXPECT_GT(dense.health().max_mach, 0.0); // the fluid moves
+}
+
+TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
+  expect_same<double>(false);
+  expect_same<float>(false);
+}
+
+TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
+  expect_same<double>(true);
+  expect_same<float>(true);
+}
+
+} // namespace
