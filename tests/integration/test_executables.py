@@ -100,6 +100,29 @@ class LbmSolver(unittest.TestCase):
                 kind = f["fields"][sorted(f["fields"])[-1]]["kind"][...]
             self.assertTrue(np.array_equal(kind == 1, mask == 1))
 
+    def test_compact_steps_give_the_dense_fields(self):
+        # A channel 60 % solid: stepped over its fluid nodes alone (the default) or in dense rows,
+        # the written fields agree bit for bit.
+        with tempfile.TemporaryDirectory() as d:
+            mask = (np.random.default_rng(3).random((32, 4)) < 0.6).astype(float)
+            with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
+                f["solid"] = mask
+            text = read(case("poiseuille", "case.toml")).replace(
+                "end_time = 60.0", 'end_time = 5.0\nsolid_mask = "mask.h5:/solid"')
+            path = write(d, "case.toml", text)
+            fields = []
+            for compact in ("true", "false"):
+                out = os.path.join(d, compact)
+                p = run([exe("lbm_solver"), path, "--set", "output.folder=" + out,
+                         "--set", "lbm.compact_steps=" + compact])
+                self.assertEqual(p.returncode, 0, p.stderr)
+                with h5py.File(os.path.join(out, "lbm.h5"), "r") as f:
+                    last = f["fields"][sorted(f["fields"])[-1]]
+                    fields.append((last["p"][...], last["u"][...]))
+            self.assertGreater(np.abs(fields[1][1]).max(), 0.0)  # the fluid moves
+            self.assertTrue(np.array_equal(fields[0][0], fields[1][0]))
+            self.assertTrue(np.array_equal(fields[0][1], fields[1][1]))
+
     def test_mask_of_the_wrong_shape_is_refused(self):
         with tempfile.TemporaryDirectory() as d:
             with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
@@ -193,8 +216,15 @@ class CoupledFaults(unittest.TestCase):
                 self.assertGreater(len(groups), 1)
                 for g in groups:
                     self.assertEqual(f["fields"][g]["p"].shape, (200, 50))
+            # run.xmf lists the outputs both solvers finished: all of the LBM's but the one in
+            # flight when the DEM died, if any, and every field it points to exists.
             root = ET.parse(os.path.join(d, "run.xmf")).getroot()
-            self.assertEqual(len(root.findall("./Domain/Grid/Grid")), len(groups))
+            listed = len(root.findall("./Domain/Grid/Grid"))
+            self.assertIn(listed, (len(groups) - 1, len(groups)))
+            for item in root.iter("DataItem"):
+                path = (item.text or "").strip()
+                if path.startswith("lbm.h5:"):
+                    self.assertIn(path.split(":", 1)[1].split("/")[2], groups, path)
 
     def test_stopped_lbm_is_caught_by_the_step_deadline(self):
         with tempfile.TemporaryDirectory() as d:
