@@ -19,6 +19,7 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace hf::orch {
 namespace {
@@ -113,12 +114,16 @@ void CoupledRun::check_children() {
   }
 }
 
-// A send that fails is the solver's failure; if it has died, its exit status says why.
+// A send that fails is the solver's failure; if it has died, its exit status says why. A killed
+// process closes its socket before its exit status can be collected, so look for half a second.
 void CoupledRun::send(const std::string& role, Message m) {
   try {
     endpoint_->send(role, std::move(m));
   } catch (const cp::ProtocolError& e) {
-    check_children();
+    for (int tries = 0; tries < 50; ++tries) {
+      check_children();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
     failed_role_ = role;
     throw RunError("solver '" + role + "' cannot be reached " + where() + ": " + e.what());
   }
