@@ -136,17 +136,17 @@ StabilityEstimate estimate_critical_step(const StabilityInputs& in) {
   const std::size_t light =
       static_cast<std::size_t>(std::min_element(p.m.begin(), p.m.end()) - p.m.begin());
   const double kn = in.law->normal_stiffness(p.r[light], p.r[light]);
-  double two_body = std::max(2.0 * kn, 6.0 * kn * in.law->ks_over_kn) / p.m[light];
+  double to_form = std::max(2.0 * kn, 6.0 * kn * in.law->ks_over_kn) / p.m[light];
   // A wall contact still to form by the lightest disc: normal kn_w / m, tangential with rotation
   // ks_w (1 / m + r^2 / I) = 3 ks_w / m. Only a wall stiffer than the contact law outruns the
   // pair above; without it a pile falling onto stiff walls blew up at half the critical step.
   for (const Wall& wall : *in.walls) {
     const double kw = wall.kn > 0.0 ? wall.kn : kn;
-    two_body = std::max(two_body, std::max(kw, 3.0 * kw * in.law->ks_over_kn) / p.m[light]);
+    to_form = std::max(to_form, std::max(kw, 3.0 * kw * in.law->ks_over_kn) / p.m[light]);
   }
 
-  const double bound = std::max(terms.gershgorin(), two_body);
-  const double estimate = std::min(bound, std::max(terms.power_iteration(2000, 1e-7), two_body));
+  const double bound = std::max(terms.gershgorin(), to_form);
+  const double estimate = std::min(bound, std::max(terms.power_iteration(2000, 1e-7), to_form));
   const double f = damping_factor(in.law->damping_ratio);
   return {estimate > 0.0 ? 2.0 / std::sqrt(estimate) * f : inf,
           bound > 0.0 ? 2.0 / std::sqrt(bound) * f : inf};

@@ -3,6 +3,8 @@
 #include "hf/lbm/d2q9.hpp"
 #include "hf/lbm/params.hpp"
 
+#include <limits>
+
 namespace hf::lbm {
 
 template <typename T> struct CollisionCoefficients {
@@ -45,6 +47,14 @@ inline void relax_pair(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T wr,
   }
   f[A] += d_sym + d_anti;
   f[B] += d_sym - d_anti;
+}
+
+// A node the health check must count: density not positive and finite, or velocity not finite.
+// Overflow too: an inf density passes "> 0", and a NaN velocity drops out of a max. Branch-free,
+// for the vector lanes of the bulk passes.
+template <typename T> inline bool bad_node(T rho, T u2) {
+  constexpr T huge = std::numeric_limits<T>::max();
+  return !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
 }
 
 // Relax f (pre-collision, in place) towards equilibrium. BGK is the TRT case omega- = omega+,

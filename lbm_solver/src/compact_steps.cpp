@@ -11,7 +11,6 @@
 #include "collision.hpp"
 
 #include <algorithm>
-#include <limits>
 
 namespace hf::lbm {
 
@@ -24,7 +23,7 @@ template <typename T> bool Lattice<T>::compact_eligible() const {
     if (b.kind != BoundaryKind::Periodic &&
         !(b.kind == BoundaryKind::Wall && b.velocity[0] == 0.0 && b.velocity[1] == 0.0))
       return false;
-  // Odd steps gather and scatter: below about half fluid the dense rows cost more.
+  // Odd steps gather and scatter: above about half fluid the dense rows cost less.
   return double(active_nodes_) <= max_compact_fraction * double(nx_) * double(ny_);
 }
 
@@ -84,7 +83,6 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
     using namespace d2q9;
     T mu2 = T(0);
     std::int64_t nbad = 0;
-    constexpr T huge = std::numeric_limits<T>::max();
     const auto n = static_cast<std::ptrdiff_t>(nf);
     T* const g = f;
     const std::int32_t* const table = odd;
@@ -105,7 +103,7 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) g[slot[opposite[a]]] = fx[a];
       mu2 = std::max(mu2, u2);
-      nbad += !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
+      nbad += bad_node(rho, u2);
     }
     max_u2 = mu2;
     bad = nbad;
@@ -127,8 +125,8 @@ template <typename T> void Lattice<T>::compact_step(int n) {
     for (int a = 0; a < q; ++a)
       for (std::size_t k = 0; k < nf; ++k) {
         const std::size_t slot = a * nf + k;
-        const std::ptrdiff_t at = swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k]
-                                           : c.even[slot];
+        const std::ptrdiff_t at =
+            swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[slot];
         if (in)
           packed[slot] = dense[at];
         else
@@ -138,14 +136,14 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   copy(true);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
   const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
-  const double limit_u2 = params_.max_mach * params_.max_mach * cs2;
+  const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
   for (int s = 0; s < n; ++s) {
     T mu2 = T(0);
     auto run = [&](auto kernel) {
       kernel.f = c.f.data();
       kernel.odd = c.odd.data();
       kernel.nf = nf;
-      kernel.c = make_coefficients<T>(params_);
+      kernel.c = coefficients;
       kernel(threads(), parallel, mu2, bad_nodes_);
     };
     if (forced && swapped_)
@@ -161,7 +159,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
     ++step_;
     ++force_steps_;
     // check_health reads the dense array to say where a run went wrong.
-    if (bad_nodes_ != 0 || max_u2_ > limit_u2) copy(false);
+    if (!last_step_sound()) copy(false);
     check_health();
   }
   copy(false);

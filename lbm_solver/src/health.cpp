@@ -9,11 +9,15 @@
 
 namespace hf::lbm {
 
+template <typename T> bool Lattice<T>::last_step_sound() const {
+  return bad_nodes_ == 0 && max_u2_ <= params_.max_mach * params_.max_mach * d2q9::cs2;
+}
+
 template <typename T> void Lattice<T>::check_health() {
   health_.step = step_;
   health_.max_mach = std::sqrt(max_u2_ / d2q9::cs2);
+  if (last_step_sound()) return;
   const double limit_u2 = params_.max_mach * params_.max_mach * d2q9::cs2;
-  if (bad_nodes_ == 0 && max_u2_ <= limit_u2) return;
   // Locate the first offending node; the bulk pass only counted them.
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i) {
@@ -45,6 +49,8 @@ void Lattice<T>::report_instability(const char* what, std::size_t node) const {
   throw RunError(msg.str());
 }
 
+template bool Lattice<float>::last_step_sound() const;
+template bool Lattice<double>::last_step_sound() const;
 template void Lattice<float>::check_health();
 template void Lattice<double>::check_health();
 

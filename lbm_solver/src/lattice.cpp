@@ -190,7 +190,7 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
       pdirty_[k] = 1;
       wake_pores_beside(k);
     } else {
-      displace_pores(k, d.x - px_[k], d.y - py_[k]);
+      displace_pores(k, jx, jy);
     }
     px_[k] = d.x;
     py_[k] = d.y;
@@ -234,7 +234,8 @@ template <typename T> void Lattice<T>::step(int n) {
   // The array holds post-collision populations (as f() presents them). Boundaries first write the
   // slots that fluid nodes will pull from solid and ghost nodes (curved links, mask links,
   // periodic copies, sides); then one fused stream-collide pass over the fluid runs, in place
-  // (AA pattern, which flips the layout f() presents); then the source term.
+  // (AA pattern, which flips the layout f() presents); then the source term. A scene whose
+  // geometry cannot move goes over its fluid nodes alone instead (compact_steps.cpp).
   if (pores_dirty_) find_closed_pores();
   refresh_geometry();
   stepped_compact_ = compact_eligible();

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <limits>
 #include <type_traits>
 
 namespace hf::lbm {
@@ -35,7 +34,6 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
     }
     T* const rho_out = density;
     T mu2 = max_u2;
-    constexpr T huge = std::numeric_limits<T>::max();
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
     for (std::ptrdiff_t x = begin; x < end; ++x) {
@@ -48,8 +46,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
       mu2 = std::max(mu2, u2);
-      // Overflow too: an inf density passes "> 0", and a NaN velocity drops out of the max.
-      nbad += !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
+      nbad += bad_node(rho, u2);
     }
     max_u2 = mu2;
     bad += nbad;

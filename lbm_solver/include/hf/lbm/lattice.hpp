@@ -191,11 +191,12 @@ private:
   void apply_periodic();                                   // side_boundaries.cpp
   void apply_side(Side side);                              // side_boundaries.cpp
   void stream_collide();                                   // stream_collide.cpp
-  bool compact_eligible() const;                             // compact_steps.cpp
-  void build_compact();                                      // compact_steps.cpp
-  void compact_step(int n);                                  // compact_steps.cpp
+  bool compact_eligible() const;                           // compact_steps.cpp
+  void build_compact();                                    // compact_steps.cpp
+  void compact_step(int n);                                // compact_steps.cpp
   void inject();                                           // injection.cpp
-  void check_health();                                     // health.cpp
+  bool last_step_sound() const; // no bad node and no Mach past the limit (health.cpp)
+  void check_health();          // health.cpp
   [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp
 
   LatticeParams params_;
