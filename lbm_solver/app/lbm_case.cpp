@@ -120,8 +120,9 @@ Schema lbm_schema() {
                      "results bit for bit")
           .def("true"),
       Param::real("pore_wake", "1",
-                  "lattice spacings a disc beside a closed pore may move from where it was when "
-                  "the pore closed before the pore wakes and the lattice takes over")
+                  "lattice spacings a disc beside a closed pore may move (net, since the pores "
+                  "were found or it last woke those beside it) before they wake and the "
+                  "lattice takes over")
           .def("0.01")
           .above(0)
           .at_most(0.5),
