@@ -14,9 +14,9 @@ target_include_directories(hf_lbm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hf_lbm PUBLIC hf_common PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(hf_lbm PRIVATE -O3)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  # Masked vector remainders: the short fluid runs of porous scenes stay vectorised.
+  # Whole 512-bit vectors: the runs of the bulk pass are widened to them (rebuild_runs).
   set_source_files_properties(src/stream_collide.cpp PROPERTIES COMPILE_OPTIONS
-    "--param=vect-partial-vector-usage=2;-mprefer-vector-width=512")
+    "-mprefer-vector-width=512")
 endif()
 
 add_subdirectory(app)

@@ -345,21 +345,41 @@ template <typename T> void Lattice<T>::build_mask_links() {
 }
 
 template <typename T> void Lattice<T>::rebuild_runs(int j) {
+  // The bulk pass goes over whole aligned vectors: a run of fluid is widened to vector bounds over
+  // the non-fluid nodes beside it, and runs that then meet are joined. Vectors cost less than the
+  // scalar ends they replace, which dominate the short runs of a packing. A widened node computes
+  // nonsense in slots no fluid node reads: in the AA pattern each node has nine slots of its own
+  // in a step, and whatever a fluid node pulls from a non-fluid neighbour is written afresh
+  // before every pass (links, side boundaries, periodic copies). A closed pore's populations are
+  // not kept either: it opens at its own density (open_node).
+  constexpr int width = lead_; // one cache line of T, the length of a vector
   std::vector<Run>& runs = runs_[static_cast<std::size_t>(j)];
   runs.clear();
   const std::size_t row = index(0, j);
+  const auto first = static_cast<std::int32_t>(row);
+  const auto last = static_cast<std::int32_t>(row + stride_ - lead_); // past the row's storage
+  for (std::int32_t x = first; x < last; ++x)
+    fluid_flag_[static_cast<std::size_t>(x)] = T(kind_[static_cast<std::size_t>(x)] == fluid);
+  std::int32_t count = 0;
+  bool widened = false;
   int i = 0;
   while (i < nx_) {
     while (i < nx_ && kind_[row + i] != fluid) ++i;
     const int begin = i;
     while (i < nx_ && kind_[row + i] == fluid) ++i;
-    if (i > begin)
-      runs.push_back(
-          Run{static_cast<std::int32_t>(row + begin), static_cast<std::int32_t>(row + i)});
+    if (i == begin) continue;
+    count += i - begin;
+    const auto b = static_cast<std::int32_t>(row + begin), e = static_cast<std::int32_t>(row + i);
+    const std::int32_t vb = b - (b - first) % width;
+    const std::int32_t ve = std::min(last, e + (width - (e - first) % width) % width);
+    widened = widened || vb != b || ve != e;
+    if (!runs.empty() && runs.back().end >= vb)
+      runs.back().end = ve;
+    else
+      runs.push_back(Run{vb, ve});
   }
-  std::int32_t count = 0;
-  for (const Run& r : runs) count += r.end - r.begin;
   row_active_[static_cast<std::size_t>(j)] = count;
+  row_widened_[static_cast<std::size_t>(j)] = widened;
 }
 
 template <typename T> void Lattice<T>::refresh_geometry() {

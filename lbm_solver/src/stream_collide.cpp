@@ -16,13 +16,15 @@ namespace {
 template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
   const T* src[d2q9::q]; // src[a][x]: what arrives at x in direction a
   T* dst[d2q9::q];       // dst[a][x]: where x's post-collision value of direction a goes
-  T* density; // written only when StoreDensity: the moving-wall term of the links reads it
+  T* density;     // written only when StoreDensity: the moving-wall term of the links reads it
+  const T* fluid; // 1 at fluid nodes, 0 elsewhere: a widened run's other lanes are not checked
   CollisionCoefficients<T> c;
 
   // Stream and collide the nodes [begin, end) of one row; returns the row's max |u|^2 and the
   // count of nodes whose density is not positive and finite or whose velocity is not finite. src
   // and dst alias, but each node reads and writes the same nine slots and no other node touches
   // them (that is the AA pattern), so the iterations are independent.
+  template <bool Widened>
   void operator()(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
     // Local copies: the pointer arrays must not look as if the stores below could change them.
@@ -33,6 +35,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
       d[a] = dst[a];
     }
     T* const rho_out = density;
+    const T* const is_fluid = fluid;
     T mu2 = max_u2;
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
@@ -45,8 +48,14 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
-      mu2 = std::max(mu2, u2);
-      nbad += bad_node(rho, u2);
+      if constexpr (Widened) {
+        const bool counted = is_fluid[x] != T(0);
+        mu2 = std::max(mu2, counted ? u2 : T(0));
+        nbad += counted & bad_node(rho, u2);
+      } else {
+        mu2 = std::max(mu2, u2);
+        nbad += bad_node(rho, u2);
+      }
     }
     max_u2 = mu2;
     bad += nbad;
@@ -54,15 +63,21 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
 };
 
 template <typename Kernel, typename Runs>
-void run_bulk(const Kernel& kernel, const Runs& runs, int ny, int threads, bool parallel,
-              double& max_u2, std::int64_t& bad) {
+void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uint8_t>& widened,
+              int ny, int threads, bool parallel, double& max_u2, std::int64_t& bad) {
   using T = std::remove_const_t<std::remove_pointer_t<decltype(kernel.density)>>;
   T mu2 = T(0);
   std::int64_t nbad = 0;
 #pragma omp parallel for schedule(static) num_threads(threads) if (parallel)                      \
     reduction(max : mu2) reduction(+ : nbad)
-  for (int j = 0; j < ny; ++j)
-    for (const auto& run : runs[static_cast<std::size_t>(j)]) kernel(run.begin, run.end, mu2, nbad);
+  for (int j = 0; j < ny; ++j) {
+    const auto row = static_cast<std::size_t>(j);
+    for (const auto& run : runs[row])
+      if (widened[row])
+        kernel.template operator()<true>(run.begin, run.end, mu2, nbad);
+      else
+        kernel.template operator()<false>(run.begin, run.end, mu2, nbad);
+  }
   max_u2 = double(mu2);
   bad = nbad;
 }
@@ -85,8 +100,9 @@ template <typename T> void Lattice<T>::stream_collide() {
       kernel.dst[a] = pop_.data() + slot_offset(a, !swapped_);
     }
     kernel.density = density_.data();
+    kernel.fluid = fluid_flag_.data();
     kernel.c = make_coefficients<T>(params_);
-    run_bulk(kernel, runs_, ny_, threads(), parallel, max_u2_, bad_nodes_);
+    run_bulk(kernel, runs_, row_widened_, ny_, threads(), parallel, max_u2_, bad_nodes_);
   };
   if (forced && store)
     run(BulkKernel<true, true, T>{});

@@ -96,7 +96,8 @@ public:
 
 private:
   struct Run {
-    std::int32_t begin, end; // padded node indices [begin, end) of fluid nodes in one row
+    // Padded node indices [begin, end) in one row: its fluid nodes, widened to whole vectors.
+    std::int32_t begin, end;
   };
   // One boundary link of a disc, a flat 40-byte record so the link pass streams through memory:
   // fluid node x_f, solid node x_b, next node x_ff = x_f - e_a (x_f itself where x_ff is not
@@ -211,7 +212,9 @@ private:
   std::vector<std::int32_t> owner_; // disc owning a Particle node, -1 otherwise
   std::vector<std::vector<Run>> runs_;
   std::vector<std::uint8_t> row_dirty_;
-  std::vector<std::int32_t> row_active_; // fluid nodes in each row's runs
+  std::vector<std::int32_t> row_active_;  // fluid nodes in each row's runs
+  std::vector<std::uint8_t> row_widened_; // a run of the row covers non-fluid nodes
+  AlignedBuffer<T> fluid_flag_;           // 1 at fluid nodes, 0 elsewhere (rebuild_runs)
   std::int64_t active_nodes_ = 0;
   bool pores_dirty_ = true;  // find the closed pores again before the next step
   bool pores_found_ = false; // closed pores are in use: nodes a disc uncovers may join them
