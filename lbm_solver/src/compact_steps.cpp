@@ -1,11 +1,13 @@
-// Steps over the fluid nodes alone, for a scene whose geometry cannot change within the call: no
-// discs, no injection, sides periodic or walls at rest, and few fluid nodes (a porous medium from
-// a solid mask). The dense rows pay for every short run of fluid; here the fluid nodes are one
-// list, updated in place in the AA pattern (Bailey et al. 2009) like the dense lattice: even
-// steps read and write a node's own nine slots, contiguous; odd steps go through one table of
-// the eight slots each node reads (and writes back), with plain bounce-back and the periodic wrap
-// folded in. The arithmetic is the dense kernel's, so the populations come out bit for bit the
-// same; the dense array is the state between calls.
+// Steps over the fluid nodes alone, for a scene whose geometry cannot change within the call:
+// discs at rest, no injection, sides periodic or walls at rest, and few fluid nodes (a porous
+// medium from a solid mask or a packing of fixed discs). The dense rows pay for every short run
+// of fluid; here the fluid nodes are one list, updated in place in the AA pattern (Bailey et al.
+// 2009) like the dense lattice: even steps read and write a node's own nine slots, contiguous;
+// odd steps go through one table of the eight slots each node reads (and writes back), with plain
+// bounce-back and the periodic wrap folded in. A disc's interpolated links overwrite, before
+// each step, the bounced-back value with Yu et al.'s. The arithmetic is the dense passes', so the
+// populations and forces come out bit for bit the same; the dense array is the state between
+// calls.
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
@@ -15,10 +17,14 @@
 namespace hf::lbm {
 
 template <typename T> bool Lattice<T>::compact_eligible() const {
-  // Closed pores change which nodes are fluid as they open; discs move.
-  if (!params_.compact_steps || params_.skip_closed || disc_count() > 0 ||
-      injection_.mode != InjectionMode::None)
+  // Closed pores change which nodes are fluid as they open.
+  if (!params_.compact_steps || params_.skip_closed || injection_.mode != InjectionMode::None)
     return false;
+  // A disc at rest where its links were built: no wall term, no node changes side.
+  for (int k = 0; k < disc_count(); ++k)
+    if (pvx_[k] != 0.0 || pvy_[k] != 0.0 || pomega_[k] != 0.0 || px_[k] != bx_[k] ||
+        py_[k] != by_[k])
+      return false;
   for (const SideBoundary& b : sides_)
     if (b.kind != BoundaryKind::Periodic &&
         !(b.kind == BoundaryKind::Wall && b.velocity[0] == 0.0 && b.velocity[1] == 0.0))
@@ -65,8 +71,97 @@ template <typename T> void Lattice<T>::build_compact() {
                         shift;
     }
   }
+  // Disc links, in the dense link pass's order. The slot of (a, y) before an odd step is opp(a)
+  // at y; before an even step the value arriving at y in direction a is in slot a at y. So f_in
+  // (towards the wall, bounced back) is slot opp(a) at x_f in both phases; x_f's value away from
+  // the wall and x_ff's towards it are slot a at x_f and slot opp(a) at x_ff, one way round before
+  // odd steps and the other before even ones.
+  CompactLinks& cl = c.links;
+  cl = CompactLinks{};
+  const int nd = disc_count();
+  cl.first.assign(static_cast<std::size_t>(nd) + 1, 0);
+  cl.drag.assign(static_cast<std::size_t>(nd), {0.0, 0.0, 0.0, 0.0});
+  for (int k = 0; k < nd; ++k) {
+    auto& drag = cl.drag[static_cast<std::size_t>(k)];
+    for (const Link& link : links_[k]) {
+      const int a = link.dir, b = opposite[a];
+      const auto xf = static_cast<std::size_t>(id[static_cast<std::size_t>(link.node)]);
+      const auto xff =
+          link.interpolated ? static_cast<std::size_t>(id[static_cast<std::size_t>(link.far)]) : xf;
+      cl.in.push_back(static_cast<std::int32_t>(b * nf + xf));
+      cl.own.push_back(static_cast<std::int32_t>(a * nf + xf));
+      cl.far.push_back(static_cast<std::int32_t>(b * nf + xff));
+      cl.dir.push_back(static_cast<std::uint8_t>(a));
+      cl.interpolated.push_back(link.interpolated);
+      const LinkWeights<T> lw = link_weights<T>(link.interpolated, link.delta);
+      cl.weights.push_back(lw);
+      const T rx = T(link.ox + link.delta * ex[a]), ry = T(link.oy + link.delta * ey[a]);
+      cl.rx.push_back(rx);
+      cl.ry.push_back(ry);
+      // The drag of apply_disc_links, the same for every step.
+      const double cw = double(lw.wall) * 6.0 * w[a] * params_.rho0;
+      const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
+      drag[0] += cw * ex[a] * ex[a];
+      drag[1] += cw * ex[a] * ey[a];
+      drag[2] += cw * ey[a] * ey[a];
+      drag[3] += cw * rxe * rxe;
+    }
+    cl.first[static_cast<std::size_t>(k) + 1] = static_cast<std::int32_t>(cl.in.size());
+    if (!links_[k].empty()) cl.order.push_back(k);
+  }
+  // Each thread takes one band of heights, so threads seldom write the same cache lines; within a
+  // band the discs keep their own order, whose far-apart neighbours overlap their memory latencies
+  // better than discs side by side (measured: 5.0 against 8.1 f on one thread, bench porous).
+  const int bands = threads();
+  auto band = [&](std::int32_t k) { return std::min(bands - 1, int(py_[k] / ny_ * bands)); };
+  std::stable_sort(cl.order.begin(), cl.order.end(),
+                   [&](std::int32_t m, std::int32_t k) { return band(m) < band(k); });
   c.f = AlignedBuffer<T>(q * nf);
   c.valid = true;
+}
+
+template <typename T> void Lattice<T>::compact_disc_links(bool odd) {
+  using namespace d2q9;
+  const CompactLinks& cl = compact_.links;
+  T* const g = compact_.f.data();
+  const double rho0 = params_.rho0;
+  const auto nd = static_cast<std::ptrdiff_t>(cl.order.size());
+#pragma omp parallel for schedule(static) num_threads(threads()) if (nd >= min_parallel_discs)
+  for (std::ptrdiff_t o = 0; o < nd; ++o) {
+    const int k = cl.order[static_cast<std::size_t>(o)];
+    const std::int32_t begin = cl.first[static_cast<std::size_t>(k)];
+    const std::int32_t end = cl.first[static_cast<std::size_t>(k) + 1];
+    pfelt_[k] = 1;
+    double force_x = 0.0, force_y = 0.0, torque = 0.0;
+    for (std::int32_t l = begin; l < end; ++l) {
+      const auto at = static_cast<std::size_t>(l);
+      const int a = cl.dir[at];
+      const auto in = static_cast<std::size_t>(cl.in[at]);
+      const T f_in = g[in];
+      T f_out = f_in; // plain bounce-back is folded into the step's table
+      if (cl.interpolated[at]) {
+        const auto own = static_cast<std::size_t>(cl.own[at]);
+        const auto far = static_cast<std::size_t>(cl.far[at]);
+        const T f_away = g[odd ? own : far], f_arrived = g[odd ? far : own];
+        f_out = link_out(cl.weights[at], f_arrived, f_in, f_away, T(0));
+        g[in] = f_out;
+      }
+      // The momentum exchange of apply_disc_links with the wall at rest.
+      const double gauge = double(f_in) + double(f_out) - 2.0 * w[a] * rho0;
+      const double lfx = double(ex[a]) * gauge, lfy = double(ey[a]) * gauge;
+      force_x += lfx;
+      force_y += lfy;
+      torque += double(cl.rx[at]) * lfy - double(cl.ry[at]) * lfx;
+    }
+    const auto& drag = cl.drag[static_cast<std::size_t>(k)];
+    fx_sum_[k] += force_x;
+    fy_sum_[k] += force_y;
+    t_sum_[k] += torque;
+    dxx_sum_[k] += drag[0];
+    dxy_sum_[k] += drag[1];
+    dyy_sum_[k] += drag[2];
+    dr_sum_[k] += drag[3];
+  }
 }
 
 namespace {
@@ -138,6 +233,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
   for (int s = 0; s < n; ++s) {
+    if (!c.links.in.empty()) compact_disc_links(swapped_);
     T mu2 = T(0);
     auto run = [&](auto kernel) {
       kernel.f = c.f.data();
@@ -172,5 +268,7 @@ template void Lattice<float>::build_compact();
 template void Lattice<double>::build_compact();
 template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
+template void Lattice<float>::compact_disc_links(bool);
+template void Lattice<double>::compact_disc_links(bool);
 
 } // namespace hf::lbm

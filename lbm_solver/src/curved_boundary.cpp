@@ -10,7 +10,7 @@
 namespace hf::lbm {
 
 namespace {
-constexpr std::size_t prefetch_distance = 8; // links ahead, enough to cover a memory latency
+constexpr std::size_t prefetch_distance = 32; // links ahead, enough to cover a memory latency
 } // namespace
 
 template <typename T> void Lattice<T>::apply_disc_links() {
@@ -76,8 +76,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       const T f_in = fa[a][xf];
       const T f_arrived = fa[a][static_cast<std::size_t>(link.far)];
       const T f_away = fa[b][xf];
-      const T f_out =
-          lw.arrived * f_arrived + lw.in * f_in + lw.away * f_away - lw.wall * wall_term;
+      const T f_out = link_out(lw, f_arrived, f_in, f_away, wall_term);
       fa[b][static_cast<std::size_t>(link.target)] = f_out;
       // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out, less the reference pressure
       // c_s^2 rho0 (its share on this link, 2 w_a rho0 e_a): a disc feels the gauge pressure, as a

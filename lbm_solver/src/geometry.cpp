@@ -390,6 +390,8 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   }
   const int nd = disc_count();
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
+  // Compact steps hold the links in their own addresses.
+  if (std::find(pdirty_.begin(), pdirty_.end(), 1) != pdirty_.end()) compact_.valid = false;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
     if (pdirty_[k]) build_links(k);

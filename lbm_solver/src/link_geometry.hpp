@@ -1,8 +1,9 @@
-// Where a disc link crosses the wall and the Yu et al. 2003 weights that follow from it, shared by
-// the link builder and the link pass (which derives the weights each step, so a moving disc's
-// links need no separate update pass and a link record stays small).
+// Where a disc link crosses the wall, shared by the link builder and the link pass (which derives
+// it and the weights of link_weights.hpp each step, so a moving disc's links need no separate
+// update pass and a link record stays small).
 #pragma once
 #include "hf/lbm/d2q9.hpp"
+#include "hf/lbm/link_weights.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,16 +23,6 @@ inline double wall_fraction(double fx, double fy, int a, double r, bool inverse)
   const double half_inv_aa = aa == 1.0 ? 0.5 : 0.25;
   const double t = inverse ? (-bb + root) * half_inv_aa : (-bb - root) * half_inv_aa;
   return std::min(1.0, std::max(0.0, t));
-}
-
-// Weights of Yu et al. 2003 (the seed's Eq. 5): f_out = [(1 - d) f_a(x_f) + d f_a(x_b)
-// + d f_abar(x_ff) - wall] / (1 + d); plain bounce-back is the weights 0, 1, 0, 1.
-template <typename T> struct LinkWeights { T arrived, in, away, wall; };
-
-template <typename T> inline LinkWeights<T> link_weights(bool interpolated, double delta) {
-  if (!interpolated) return {T(0), T(1), T(0), T(1)};
-  const double inv = 1.0 / (1.0 + delta);
-  return {T((1.0 - delta) * inv), T(delta * inv), T(delta * inv), T(inv)};
 }
 
 } // namespace hf::lbm

@@ -12,8 +12,8 @@ namespace {
 
 using namespace hf::lbm;
 
-// A random packing of solid squares leaving about 40 % fluid (checked below); periodic with a body force, or in
-// a box of walls at rest with a swirling start.
+// A random packing of solid squares leaving about 40 % fluid (checked below); periodic with a body
+// force, or in a box of walls at rest with a swirling start.
 template <typename T> Lattice<T> porous(bool compact, bool walled) {
   LatticeParams p;
   p.nx = 96;
@@ -37,8 +37,8 @@ template <typename T> Lattice<T> porous(bool compact, bool walled) {
     for (int j = 0; j < p.ny; ++j)
       for (int i = 0; i < p.nx; ++i)
         if (lat.kind(i, j) == NodeKind::Fluid)
-          lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i),
-                                   0.02 * std::sin(0.2 * j), -0.02 * std::cos(0.15 * i));
+          lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i), 0.02 * std::sin(0.2 * j),
+                                   -0.02 * std::cos(0.15 * i));
   return lat;
 }
 
@@ -75,6 +75,81 @@ TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
 TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
   expect_same<double>(true);
   expect_same<float>(true);
+}
+
+// A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid, with a
+// body force on a periodic lattice, or in a walled box with a swirling start.
+template <typename T> Lattice<T> packing(bool compact, bool walled) {
+  LatticeParams p;
+  p.nx = 96;
+  p.ny = 80;
+  p.tau = 0.7;
+  p.collision = Collision::Trt;
+  p.compact_steps = compact;
+  if (!walled) p.body_force = {1e-5, -4e-6};
+  Lattice<T> lat(p);
+  if (walled)
+    for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+      lat.set_boundary(s, {BoundaryKind::Wall});
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> x(0.0, p.nx), y(0.0, p.ny), r(1.5, 5.0);
+  while (double(lat.fluid_nodes()) / (p.nx * p.ny) > 0.4)
+    lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
+  if (walled)
+    for (int j = 0; j < p.ny; ++j)
+      for (int i = 0; i < p.nx; ++i)
+        if (lat.kind(i, j) == NodeKind::Fluid)
+          lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i), 0.02 * std::sin(0.2 * j),
+                                   -0.02 * std::cos(0.15 * i));
+  return lat;
+}
+
+template <typename T> void expect_same_with_discs(bool walled) {
+  Lattice<T> compact = packing<T>(true, walled);
+  Lattice<T> dense = packing<T>(false, walled);
+  ASSERT_GT(dense.disc_count(), 50);
+  for (int n : {1, 2, 3, 1, 5, 4, 7}) {
+    compact.reset_forces();
+    dense.reset_forces();
+    compact.step(n);
+    dense.step(n);
+    ASSERT_TRUE(compact.stepped_compact());
+    ASSERT_FALSE(dense.stepped_compact());
+    for (int j = 0; j < 80; ++j)
+      for (int i = 0; i < 96; ++i) {
+        ASSERT_EQ(compact.density(i, j), dense.density(i, j)) << i << ", " << j;
+        ASSERT_EQ(compact.velocity(i, j), dense.velocity(i, j)) << i << ", " << j;
+      }
+    int felt = 0;
+    for (int k = 0; k < dense.disc_count(); ++k) {
+      ASSERT_EQ(compact.felt_fluid(k), dense.felt_fluid(k)) << "disc " << k;
+      ASSERT_EQ(compact.force(k), dense.force(k)) << "disc " << k;
+      ASSERT_EQ(compact.torque(k), dense.torque(k)) << "disc " << k;
+      ASSERT_EQ(compact.drag(k), dense.drag(k)) << "disc " << k;
+      felt += dense.felt_fluid(k);
+    }
+    ASSERT_GT(felt, 20);
+  }
+  EXPECT_GT(dense.health().max_mach, 0.0);
+}
+
+TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
+  expect_same_with_discs<double>(false);
+  expect_same_with_discs<float>(false);
+  expect_same_with_discs<double>(true);
+  expect_same_with_discs<float>(true);
+}
+
+TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {
+  // A disc with a velocity has a wall term and changes nodes: the geometry is not fixed.
+  Lattice<double> lat = packing<double>(true, false);
+  lat.step(2);
+  ASSERT_TRUE(lat.stepped_compact());
+  Disc d = lat.disc(0);
+  d.vx = 0.01;
+  lat.update_disc(0, d);
+  lat.step(2);
+  EXPECT_FALSE(lat.stepped_compact());
 }
 
 } // namespace

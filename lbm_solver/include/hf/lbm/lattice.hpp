@@ -5,6 +5,7 @@
 #pragma once
 #include "hf/lbm/aligned_buffer.hpp"
 #include "hf/lbm/d2q9.hpp"
+#include "hf/lbm/link_weights.hpp"
 #include "hf/lbm/params.hpp"
 
 #include <array>
@@ -195,6 +196,7 @@ private:
   bool compact_eligible() const;                           // compact_steps.cpp
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
+  void compact_disc_links(bool odd);                       // compact_steps.cpp
   void inject();                                           // injection.cpp
   bool last_step_sound() const; // no bad node and no Mach past the limit (health.cpp)
   void check_health();          // health.cpp
@@ -226,11 +228,24 @@ private:
   bool mask_dirty_ = true;
   // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
   // padded indices, the slots odd steps read, the dense addresses before an even step, and the
-  // populations, nine arrays of node.size().
+  // populations, nine arrays of node.size(). The links of discs at rest, by disc (first[k] to
+  // first[k + 1]), visited by bands of height, one per thread: the compact slot of f_in, where
+  // f_out goes too, the slots of xf's value away from the wall and of x_ff's towards it (which is
+  // which flips with the phase), the Yu et al. weights, and the cut point from the centre; and each
+  // disc's drag terms of one step.
+  struct CompactLinks {
+    std::vector<std::int32_t> order; // the discs with links, band by band
+    std::vector<std::int32_t> first, in, own, far;
+    std::vector<std::uint8_t> dir, interpolated;
+    std::vector<LinkWeights<T>> weights;
+    std::vector<T> rx, ry;
+    std::vector<std::array<double, 4>> drag; // dxx, dxy, dyy, dr
+  };
   struct Compact {
     std::vector<std::int32_t> node, odd;
     std::vector<std::ptrdiff_t> even;
     AlignedBuffer<T> f;
+    CompactLinks links;
     bool valid = false;
   };
   Compact compact_;
