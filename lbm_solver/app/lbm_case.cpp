@@ -116,8 +116,8 @@ Schema lbm_schema() {
           .def("false"),
       Param::boolean("compact_steps",
                      "step only the fluid nodes, in one list, while the geometry stays put and "
-                     "at most half the lattice is fluid (porous media from a solid mask); the same "
-                     "results bit for bit")
+                     "at most half the lattice is fluid (porous media from a solid mask or fixed "
+                     "discs); the same results bit for bit")
           .def("true"),
       Param::real("pore_wake", "1",
                   "lattice spacings a disc beside a closed pore may move (net, since the pores "
