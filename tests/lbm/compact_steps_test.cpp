@@ -12,9 +12,9 @@ namespace {
 
 using namespace hf::lbm;
 
-// A random packing of solid squares leaving about 40 % fluid (checked below); periodic with a body
-// force, or in a box of walls at rest with a swirling start.
-template <typename T> Lattice<T> porous(bool compact, bool walled) {
+// A 96 x 80 TRT lattice, periodic with a body force or in a box of walls at rest, whose solid
+// `place` puts down; in the box the fluid starts swirling.
+template <typename T, typename Place> Lattice<T> scene(bool compact, bool walled, Place&& place) {
   LatticeParams p;
   p.nx = 96;
   p.ny = 80;
@@ -26,13 +26,7 @@ template <typename T> Lattice<T> porous(bool compact, bool walled) {
   if (walled)
     for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
       lat.set_boundary(s, {BoundaryKind::Wall});
-  std::mt19937 rng(5);
-  std::uniform_int_distribution<int> x(0, p.nx - 1), y(0, p.ny - 1), size(1, 4);
-  for (int m = 0; m < 900; ++m) {
-    const int i0 = x(rng), j0 = y(rng), w = size(rng);
-    for (int j = j0; j < std::min(p.ny, j0 + w); ++j)
-      for (int i = i0; i < std::min(p.nx, i0 + w); ++i) lat.set_solid(i, j, true);
-  }
+  place(lat);
   if (walled)
     for (int j = 0; j < p.ny; ++j)
       for (int i = 0; i < p.nx; ++i)
@@ -40,6 +34,29 @@ template <typename T> Lattice<T> porous(bool compact, bool walled) {
           lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i), 0.02 * std::sin(0.2 * j),
                                    -0.02 * std::cos(0.15 * i));
   return lat;
+}
+
+// A random packing of solid squares leaving about 40 % fluid (checked below).
+template <typename T> Lattice<T> porous(bool compact, bool walled) {
+  return scene<T>(compact, walled, [](Lattice<T>& lat) {
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> x(0, lat.nx() - 1), y(0, lat.ny() - 1), size(1, 4);
+    for (int m = 0; m < 900; ++m) {
+      const int i0 = x(rng), j0 = y(rng), w = size(rng);
+      for (int j = j0; j < std::min(lat.ny(), j0 + w); ++j)
+        for (int i = i0; i < std::min(lat.nx(), i0 + w); ++i) lat.set_solid(i, j, true);
+    }
+  });
+}
+
+// A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid.
+template <typename T> Lattice<T> packing(bool compact, bool walled) {
+  return scene<T>(compact, walled, [](Lattice<T>& lat) {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> x(0.0, lat.nx()), y(0.0, lat.ny()), r(1.5, 5.0);
+    while (double(lat.fluid_nodes()) / (lat.nx() * lat.ny()) > 0.4)
+      lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
+  });
 }
 
 template <typename T> void expect_same(bool walled) {
@@ -75,33 +92,6 @@ TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
 TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
   expect_same<double>(true);
   expect_same<float>(true);
-}
-
-// A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid, with a
-// body force on a periodic lattice, or in a walled box with a swirling start.
-template <typename T> Lattice<T> packing(bool compact, bool walled) {
-  LatticeParams p;
-  p.nx = 96;
-  p.ny = 80;
-  p.tau = 0.7;
-  p.collision = Collision::Trt;
-  p.compact_steps = compact;
-  if (!walled) p.body_force = {1e-5, -4e-6};
-  Lattice<T> lat(p);
-  if (walled)
-    for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
-      lat.set_boundary(s, {BoundaryKind::Wall});
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> x(0.0, p.nx), y(0.0, p.ny), r(1.5, 5.0);
-  while (double(lat.fluid_nodes()) / (p.nx * p.ny) > 0.4)
-    lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
-  if (walled)
-    for (int j = 0; j < p.ny; ++j)
-      for (int i = 0; i < p.nx; ++i)
-        if (lat.kind(i, j) == NodeKind::Fluid)
-          lat.set_node_equilibrium(i, j, 1.0 + 0.01 * std::sin(0.3 * i), 0.02 * std::sin(0.2 * j),
-                                   -0.02 * std::cos(0.15 * i));
-  return lat;
 }
 
 template <typename T> void expect_same_with_discs(bool walled) {
