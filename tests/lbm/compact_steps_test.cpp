@@ -59,45 +59,9 @@ template <typename T> Lattice<T> packing(bool compact, bool walled) {
   });
 }
 
-template <typename T> void expect_same(bool walled) {
-  Lattice<T> compact = porous<T>(true, walled);
-  Lattice<T> dense = porous<T>(false, walled);
-  const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
-  ASSERT_LT(fluid, 0.5) << "the scene must be eligible";
-  ASSERT_GT(fluid, 0.2);
-  // Calls of odd and even lengths: both AA phases start and end a call.
-  for (int n : {1, 2, 3, 1, 5, 4, 7}) {
-    compact.step(n);
-    dense.step(n);
-    ASSERT_TRUE(compact.stepped_compact());
-    ASSERT_FALSE(dense.stepped_compact());
-    for (int j = 0; j < 80; ++j)
-      for (int i = 0; i < 96; ++i) {
-        ASSERT_EQ(compact.density(i, j), dense.density(i, j)) << i << ", " << j;
-        const auto uc = compact.velocity(i, j), ud = dense.velocity(i, j);
-        ASSERT_EQ(uc[0], ud[0]) << i << ", " << j;
-        ASSERT_EQ(uc[1], ud[1]) << i << ", " << j;
-      }
-  }
-  EXPECT_EQ(compact.total_mass(), dense.total_mass());
-  EXPECT_EQ(compact.health().max_mach, dense.health().max_mach);
-  EXPECT_GT(dense.health().max_mach, 0.0); // the fluid moves
-}
-
-TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
-  expect_same<double>(false);
-  expect_same<float>(false);
-}
-
-TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
-  expect_same<double>(true);
-  expect_same<float>(true);
-}
-
-template <typename T> void expect_same_with_discs(bool walled) {
-  Lattice<T> compact = packing<T>(true, walled);
-  Lattice<T> dense = packing<T>(false, walled);
-  ASSERT_GT(dense.disc_count(), 50);
+// Step both lattices by calls of odd and even lengths (both AA phases start and end a call) and
+// compare every field and every disc's force, torque and drag, exactly.
+template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
   for (int n : {1, 2, 3, 1, 5, 4, 7}) {
     compact.reset_forces();
     dense.reset_forces();
@@ -105,22 +69,50 @@ template <typename T> void expect_same_with_discs(bool walled) {
     dense.step(n);
     ASSERT_TRUE(compact.stepped_compact());
     ASSERT_FALSE(dense.stepped_compact());
-    for (int j = 0; j < 80; ++j)
-      for (int i = 0; i < 96; ++i) {
+    for (int j = 0; j < dense.ny(); ++j)
+      for (int i = 0; i < dense.nx(); ++i) {
         ASSERT_EQ(compact.density(i, j), dense.density(i, j)) << i << ", " << j;
         ASSERT_EQ(compact.velocity(i, j), dense.velocity(i, j)) << i << ", " << j;
       }
-    int felt = 0;
     for (int k = 0; k < dense.disc_count(); ++k) {
       ASSERT_EQ(compact.felt_fluid(k), dense.felt_fluid(k)) << "disc " << k;
       ASSERT_EQ(compact.force(k), dense.force(k)) << "disc " << k;
       ASSERT_EQ(compact.torque(k), dense.torque(k)) << "disc " << k;
       ASSERT_EQ(compact.drag(k), dense.drag(k)) << "disc " << k;
-      felt += dense.felt_fluid(k);
     }
-    ASSERT_GT(felt, 20);
   }
-  EXPECT_GT(dense.health().max_mach, 0.0);
+  EXPECT_EQ(compact.total_mass(), dense.total_mass());
+  EXPECT_EQ(compact.health().max_mach, dense.health().max_mach);
+  EXPECT_GT(dense.health().max_mach, 0.0); // the fluid moves
+}
+
+template <typename T> void expect_same_with_mask(bool walled) {
+  Lattice<T> compact = porous<T>(true, walled);
+  Lattice<T> dense = porous<T>(false, walled);
+  const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
+  ASSERT_LT(fluid, 0.5) << "the scene must be eligible";
+  ASSERT_GT(fluid, 0.2);
+  expect_same(compact, dense);
+}
+
+TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
+  expect_same_with_mask<double>(false);
+  expect_same_with_mask<float>(false);
+}
+
+TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
+  expect_same_with_mask<double>(true);
+  expect_same_with_mask<float>(true);
+}
+
+template <typename T> void expect_same_with_discs(bool walled) {
+  Lattice<T> compact = packing<T>(true, walled);
+  Lattice<T> dense = packing<T>(false, walled);
+  ASSERT_GT(dense.disc_count(), 50);
+  expect_same(compact, dense);
+  int felt = 0;
+  for (int k = 0; k < dense.disc_count(); ++k) felt += dense.felt_fluid(k);
+  EXPECT_GT(felt, 20);
 }
 
 TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
