@@ -1,6 +1,8 @@
 // The bulk pass: one fused stream and collide over the per-row runs of fluid nodes, in place in
-// the single population array (the AA pattern of Bailey et al. 2009). No per-node type test:
-// boundaries have already written the slots the fluid nodes read for solid and ghost neighbours.
+// the single population array (the AA pattern of Bailey et al. 2009). No per-node type test in
+// the arithmetic: boundaries have already written the slots the fluid nodes read for solid and
+// ghost neighbours, and the runs are widened to whole vectors over non-fluid nodes (rebuild_runs),
+// whose lanes only the health check leaves out.
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
