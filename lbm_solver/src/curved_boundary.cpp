@@ -10,7 +10,7 @@
 namespace hf::lbm {
 
 namespace {
-constexpr std::size_t prefetch_distance = 32; // links ahead, enough to cover a memory latency
+constexpr std::size_t prefetch_distance = 8; // links ahead, enough to cover a memory latency
 } // namespace
 
 template <typename T> void Lattice<T>::apply_disc_links() {
