@@ -11,6 +11,7 @@
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
+#include "vec512.hpp"
 
 #include <algorithm>
 
@@ -63,7 +64,7 @@ template <typename T> void Lattice<T>::build_compact() {
       const std::size_t y = wrapped(i - ex[a], j - ey[a]);
       const std::int32_t up = id[y];
       const std::ptrdiff_t shift = ex[a] + ey[a] * stride;
-      c.odd[(a - 1) * nf + k] = static_cast<std::int32_t>(
+      c.odd[k * (q - 1) + (a - 1)] = static_cast<std::int32_t>(
           up >= 0 ? opposite[a] * nf + static_cast<std::size_t>(up) : a * nf + k);
       c.even[a * nf + k] =
           up >= 0 ? a * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(y) + shift
@@ -175,33 +176,99 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
   // One step over every fluid node; returns the max |u|^2 and the count of bad nodes, as the
   // dense bulk pass does.
   void operator()(int threads, bool parallel, T& max_u2, std::int64_t& bad) const {
-    using namespace d2q9;
     T mu2 = T(0);
     std::int64_t nbad = 0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
-    T* const g = f;
-    const std::int32_t* const table = odd;
+    if constexpr (Odd) {
+      const std::ptrdiff_t blocks = (n + block - 1) / block;
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)                      \
+    reduction(max : mu2) reduction(+ : nbad)
+      for (std::ptrdiff_t b = 0; b < blocks; ++b)
+        odd_block(b * block, std::min(n, (b + 1) * block), mu2, nbad);
+    } else {
+      T* const g = f;
 #pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel)                 \
     reduction(max : mu2) reduction(+ : nbad)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      // Even steps: the node's own slots, contiguous over k; odd steps: the table's.
-      std::ptrdiff_t slot[q];
-      slot[0] = k;
-#pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) slot[a] = Odd ? table[(a - 1) * n + k] : a * n + k;
-      T fx[q];
+      for (std::ptrdiff_t k = 0; k < n; ++k) {
+        // Even steps: the node's own slots, contiguous over k.
+        T fx[d2q9::q];
 #pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) fx[a] = g[slot[a]];
-      T rho, u2;
-      collide<Forced>(fx, c, rho, u2);
-      // Each value leaves through the slot its opposite came in by (in place, AA pattern).
+        for (int a = 0; a < d2q9::q; ++a) fx[a] = g[a * n + k];
+        T rho, u2;
+        collide<Forced>(fx, c, rho, u2);
+        // Each value leaves through the slot its opposite came in by (in place, AA pattern).
 #pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) g[slot[opposite[a]]] = fx[a];
-      mu2 = std::max(mu2, u2);
-      nbad += bad_node(rho, u2);
+        for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];
+        mu2 = std::max(mu2, u2);
+        nbad += bad_node(rho, u2);
+      }
     }
     max_u2 = mu2;
     bad = nbad;
+  }
+
+  // Odd steps, nodes [k0, k1): the slots of each node from the table into a buffer in L1, the
+  // collision there in whole vectors as the dense odd pass does it (so that both round alike),
+  // and the values back. The plain loads and stores cost what vector gathers and scatters did
+  // (bench porous_mask, 1.7 ms an odd step either way on one thread).
+  static constexpr std::ptrdiff_t block = 64;
+  void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+    using namespace d2q9;
+    alignas(64) T buf[q][block];
+    T* const g = f;
+    const std::int32_t* const table = odd;
+    const std::ptrdiff_t m = k1 - k0;
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+      const std::int32_t* slot = table + (k0 + l) * (q - 1);
+      buf[0][l] = g[k0 + l];
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) buf[a][l] = g[slot[a - 1]];
+    }
+#if defined(__AVX512F__)
+    // In whole vectors, as the dense pass's odd steps are, so that both round alike.
+    using V = Vec512<T>;
+    using Mask = typename V::Mask;
+    constexpr std::ptrdiff_t width = V::lanes;
+    for (std::ptrdiff_t l = m; l < (m + width - 1) / width * width; ++l)
+      for (int a = 0; a < q; ++a) buf[a][l] = T(w[a]); // a fluid at rest past the last node
+    const CollisionCoefficients<V> cv = broadcast(c);
+    V mu2v(max_u2);
+    std::int64_t nbad = 0;
+    for (std::ptrdiff_t l = 0; l < m; l += width) {
+      V fx[q];
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = V::load(buf[a] + l);
+      const Mask counted = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
+      collide_lanes<Forced>(fx, cv, counted, mu2v, nbad);
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a].store(buf[a] + l);
+    }
+    const T mu2 = max_lane(mu2v);
+#else
+    T mu2 = max_u2;
+    std::int64_t nbad = 0;
+#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+      T fx[q];
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = buf[a][l];
+      T rho, u2;
+      collide<Forced>(fx, c, rho, u2);
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) buf[a][l] = fx[a];
+      mu2 = std::max(mu2, u2);
+      nbad += bad_node(rho, u2);
+    }
+#endif
+    // Each value leaves through the slot its opposite came in by (in place, AA pattern).
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+      const std::int32_t* slot = table + (k0 + l) * (q - 1);
+      g[k0 + l] = buf[0][l];
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) g[slot[opposite[a] - 1]] = buf[a][l];
+    }
+    max_u2 = mu2;
+    bad += nbad;
   }
 };
 

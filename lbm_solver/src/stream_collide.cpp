@@ -6,6 +6,7 @@
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
+#include "vec512.hpp"
 
 #include <algorithm>
 #include <cstddef>
@@ -62,11 +63,91 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
     max_u2 = mu2;
     bad += nbad;
   }
+
+#if defined(__AVX512F__)
+  // The same pass for the phase in which the directions with an x component read one node before
+  // or after the vector and write one node on (the odd AA step). There the loop above loads and
+  // stores across cache lines, and its step took 1.3 to 1.7 times the other (bench cavity, 384^2
+  // and 1024^2). Here each such direction is loaded from the two aligned vectors it spans and
+  // its lanes shifted in registers, and stored shifted, with the vector before, by aligned
+  // stores. The nodes [begin, end) are whole aligned vectors (rebuild_runs); the memory written
+  // is the loop's above, element for element.
+  template <bool Widened>
+  void shifted(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
+    using namespace d2q9;
+    using V = Vec512<T>;
+    using Mask = typename V::Mask;
+    constexpr int w = V::lanes;
+    constexpr Mask all = Mask(~Mask(0)), first = 1, last = Mask(Mask(1) << (w - 1));
+    // Aligned bases: src[a][x] = in[a][x - ex[a]] and dst[a][x] = out[a][x + ex[a]].
+    const T* in[q];
+    T* out[q];
+    for (int a = 0; a < q; ++a) {
+      in[a] = src[a] + ex[a];
+      out[a] = dst[a] - ex[a];
+    }
+    const CollisionCoefficients<V> cv = broadcast(c);
+    V mu2(max_u2);
+    std::int64_t nbad = 0;
+    V prev[q]; // the x directions' values of the vector before, for the stores
+    auto node_vector = [&](std::ptrdiff_t x, auto first_vector) {
+      V f[q];
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) {
+        if (ex[a] > 0)
+          f[a] = shift_in<w - 1>(V::load(in[a] + x - w), V::load(in[a] + x));
+        else if (ex[a] < 0)
+          f[a] = shift_in<1>(V::load(in[a] + x), V::load(in[a] + x + w));
+        else
+          f[a] = V::load(in[a] + x);
+      }
+      const Mask counted = Widened ? nonzero_lanes(V::load(fluid + x)) : all;
+      const V rho = collide_lanes<Forced>(f, cv, counted, mu2, nbad);
+      // A value for x goes to x + ex: the aligned vector at x takes the last lane of the vector
+      // before and the first lanes of this one (ex = 1), or the one at x - w the last lanes of the
+      // vector before and the first of this one (ex = -1). The run's first vector writes only
+      // its own lanes.
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) {
+        if (ex[a] > 0) {
+          if constexpr (first_vector)
+            shift_in<w - 1>(f[a], f[a]).store(out[a] + x, Mask(all & ~first));
+          else
+            shift_in<w - 1>(prev[a], f[a]).store(out[a] + x);
+          prev[a] = f[a];
+        } else if (ex[a] < 0) {
+          if constexpr (first_vector)
+            shift_in<1>(f[a], f[a]).store(out[a] + x - w, last);
+          else
+            shift_in<1>(prev[a], f[a]).store(out[a] + x - w);
+          prev[a] = f[a];
+        } else {
+          f[a].store(out[a] + x);
+        }
+      }
+      if constexpr (StoreDensity) rho.store(density + x);
+    };
+    node_vector(begin, std::true_type{});
+    for (std::ptrdiff_t x = begin + w; x < end; x += w) node_vector(x, std::false_type{});
+    // The last vector's lanes that fall beyond it.
+#pragma GCC unroll 9
+    for (int a = 0; a < q; ++a) {
+      if (ex[a] > 0)
+        shift_in<w - 1>(prev[a], prev[a]).store(out[a] + end, first);
+      else if (ex[a] < 0)
+        shift_in<1>(prev[a], prev[a]).store(out[a] + end - w, Mask(all & ~last));
+    }
+    max_u2 = max_lane(mu2);
+    bad += nbad;
+  }
+#endif
 };
 
+// `shifted`: the phase in which the x directions stream off the vector bounds.
 template <typename Kernel, typename Runs>
 void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uint8_t>& widened,
-              int ny, int threads, bool parallel, double& max_u2, std::int64_t& bad) {
+              bool shifted, int ny, int threads, bool parallel, double& max_u2,
+              std::int64_t& bad) {
   using T = std::remove_const_t<std::remove_pointer_t<decltype(kernel.density)>>;
   T mu2 = T(0);
   std::int64_t nbad = 0;
@@ -74,11 +155,23 @@ void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uin
     reduction(max : mu2) reduction(+ : nbad)
   for (int j = 0; j < ny; ++j) {
     const auto row = static_cast<std::size_t>(j);
-    for (const auto& run : runs[row])
+    for (const auto& run : runs[row]) {
+#if defined(__AVX512F__)
+      if (shifted) {
+        if (widened[row])
+          kernel.template shifted<true>(run.begin, run.end, mu2, nbad);
+        else
+          kernel.template shifted<false>(run.begin, run.end, mu2, nbad);
+        continue;
+      }
+#else
+      (void)shifted;
+#endif
       if (widened[row])
         kernel.template operator()<true>(run.begin, run.end, mu2, nbad);
       else
         kernel.template operator()<false>(run.begin, run.end, mu2, nbad);
+    }
   }
   max_u2 = double(mu2);
   bad = nbad;
@@ -104,7 +197,7 @@ template <typename T> void Lattice<T>::stream_collide() {
     kernel.density = density_.data();
     kernel.fluid = fluid_flag_.data();
     kernel.c = make_coefficients<T>(params_);
-    run_bulk(kernel, runs_, row_widened_, ny_, threads(), parallel, max_u2_, bad_nodes_);
+    run_bulk(kernel, runs_, row_widened_, swapped_, ny_, threads(), parallel, max_u2_, bad_nodes_);
   };
   if (forced && store)
     run(BulkKernel<true, true, T>{});

@@ -1,0 +1,130 @@
+// One 512-bit vector of T with the arithmetic the collision needs, so that the node-by-node
+// collision (collision.hpp) runs unchanged on whole vectors, and the lane shifts with which the
+// bulk pass streams along x from aligned loads. Only with AVX-512.
+#pragma once
+#if defined(__AVX512F__)
+#include "collision.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <utility>
+
+namespace hf::lbm {
+
+// GCC's vector types; the attribute must name a concrete element type.
+template <typename T> struct RawVec512;
+template <> struct RawVec512<double> {
+  typedef double type __attribute__((vector_size(64)));
+};
+template <> struct RawVec512<float> {
+  typedef float type __attribute__((vector_size(64)));
+};
+
+template <typename T> struct Vec512 {
+  static constexpr int lanes = 64 / sizeof(T);
+  using Raw = typename RawVec512<T>::type;
+  using Mask = std::conditional_t<sizeof(T) == 8, __mmask8, __mmask16>;
+  Raw v;
+
+  Vec512() = default;
+  Vec512(Raw r) : v(r) {}
+  template <typename S, std::enable_if_t<std::is_arithmetic_v<S>, int> = 0>
+  Vec512(S s) : v(Raw{} + T(s)) {} // every lane s
+
+  static Vec512 load(const T* p) { return *reinterpret_cast<const Raw*>(p); } // p aligned
+  void store(T* p) const { *reinterpret_cast<Raw*>(p) = v; }
+  // Store the lanes set in m only, at p aligned.
+  void store(T* p, Mask m) const {
+    if constexpr (sizeof(T) == 8)
+      _mm512_mask_store_pd(p, m, __m512d(v));
+    else
+      _mm512_mask_store_ps(p, m, __m512(v));
+  }
+
+  friend Vec512 operator+(Vec512 a, Vec512 b) { return a.v + b.v; }
+  friend Vec512 operator-(Vec512 a, Vec512 b) { return a.v - b.v; }
+  friend Vec512 operator*(Vec512 a, Vec512 b) { return a.v * b.v; }
+  friend Vec512 operator/(Vec512 a, Vec512 b) { return a.v / b.v; }
+  Vec512 operator-() const { return -v; }
+  Vec512& operator+=(Vec512 b) {
+    v += b.v;
+    return *this;
+  }
+};
+
+// The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
+// hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.
+template <int S, typename T, int... L>
+Vec512<T> shift_in(Vec512<T> lo, Vec512<T> hi, std::integer_sequence<int, L...>) {
+  using Index = std::conditional_t<sizeof(T) == 8, std::int64_t, std::int32_t>;
+  typedef Index Indices __attribute__((vector_size(64)));
+  return __builtin_shuffle(lo.v, hi.v, Indices{(S + L)...});
+}
+template <int S, typename T> Vec512<T> shift_in(Vec512<T> lo, Vec512<T> hi) {
+  return shift_in<S>(lo, hi, std::make_integer_sequence<int, Vec512<T>::lanes>{});
+}
+
+// Lanes where rho > 0, rho <= max and u2 <= max (see bad_node in collision.hpp).
+template <typename T> typename Vec512<T>::Mask sound_lanes(Vec512<T> rho, Vec512<T> u2) {
+  const Vec512<T> zero(0), huge(std::numeric_limits<T>::max());
+  if constexpr (sizeof(T) == 8)
+    return _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(zero.v), _CMP_GT_OQ) &
+           _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(huge.v), _CMP_LE_OQ) &
+           _mm512_cmp_pd_mask(__m512d(u2.v), __m512d(huge.v), _CMP_LE_OQ);
+  else
+    return _mm512_cmp_ps_mask(__m512(rho.v), __m512(zero.v), _CMP_GT_OQ) &
+           _mm512_cmp_ps_mask(__m512(rho.v), __m512(huge.v), _CMP_LE_OQ) &
+           _mm512_cmp_ps_mask(__m512(u2.v), __m512(huge.v), _CMP_LE_OQ);
+}
+
+// Lanes where v != 0.
+template <typename T> typename Vec512<T>::Mask nonzero_lanes(Vec512<T> v) {
+  if constexpr (sizeof(T) == 8)
+    return _mm512_cmp_pd_mask(__m512d(v.v), _mm512_setzero_pd(), _CMP_NEQ_UQ);
+  else
+    return _mm512_cmp_ps_mask(__m512(v.v), _mm512_setzero_ps(), _CMP_NEQ_UQ);
+}
+
+// max(m, u2) lane by lane where sel is set, m elsewhere; a NaN in u2 keeps m, as std::max does.
+template <typename T>
+Vec512<T> max_where(Vec512<T> m, typename Vec512<T>::Mask sel, Vec512<T> u2) {
+  using Raw = typename Vec512<T>::Raw;
+  if constexpr (sizeof(T) == 8)
+    return Raw(_mm512_mask_max_pd(__m512d(m.v), sel, __m512d(u2.v), __m512d(m.v)));
+  else
+    return Raw(_mm512_mask_max_ps(__m512(m.v), sel, __m512(u2.v), __m512(m.v)));
+}
+
+template <typename T> T max_lane(Vec512<T> m) {
+  T r = m.v[0];
+  for (int l = 1; l < Vec512<T>::lanes; ++l) r = std::max(r, T(m.v[l]));
+  return r;
+}
+
+// The collision's coefficients in every lane.
+template <typename T>
+CollisionCoefficients<Vec512<T>> broadcast(const CollisionCoefficients<T>& c) {
+  using V = Vec512<T>;
+  return {V(c.omega_plus), V(c.omega_minus), V(c.fx), V(c.fy)};
+}
+
+// collide() on a vector of nodes, which then rounds as the compiler's vector loops over
+// collide() may not: the dense and the compact odd steps both use this one. Folds the lanes in
+// `counted` into the health check (max |u|^2 and the count of bad nodes); returns the density.
+template <bool Forced, typename T>
+Vec512<T> collide_lanes(Vec512<T> (&f)[d2q9::q], const CollisionCoefficients<Vec512<T>>& c,
+                        typename Vec512<T>::Mask counted, Vec512<T>& max_u2, std::int64_t& bad) {
+  using Mask = typename Vec512<T>::Mask;
+  Vec512<T> rho, u2;
+  collide<Forced>(f, c, rho, u2);
+  max_u2 = max_where(max_u2, counted, u2);
+  bad += __builtin_popcount(unsigned(counted & Mask(~sound_lanes(rho, u2))));
+  return rho;
+}
+
+} // namespace hf::lbm
+#endif
