@@ -58,14 +58,14 @@ template <typename T> struct Vec512 {
 
 // The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
 // hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.
-template <int S, typename T, int... L>
-Vec512<T> shift_in(Vec512<T> lo, Vec512<T> hi, std::integer_sequence<int, L...>) {
-  using Index = std::conditional_t<sizeof(T) == 8, std::int64_t, std::int32_t>;
-  typedef Index Indices __attribute__((vector_size(64)));
-  return __builtin_shuffle(lo.v, hi.v, Indices{(S + L)...});
-}
+// valign with an immediate: no index vector to keep in a register, as the compiler's own
+// shuffles would. The zero-masking form with every lane set is the plain instruction.
 template <int S, typename T> Vec512<T> shift_in(Vec512<T> lo, Vec512<T> hi) {
-  return shift_in<S>(lo, hi, std::make_integer_sequence<int, Vec512<T>::lanes>{});
+  using Raw = typename Vec512<T>::Raw;
+  if constexpr (sizeof(T) == 8)
+    return Raw(_mm512_maskz_alignr_epi64(__mmask8(0xff), __m512i(hi.v), __m512i(lo.v), S));
+  else
+    return Raw(_mm512_maskz_alignr_epi32(__mmask16(0xffff), __m512i(hi.v), __m512i(lo.v), S));
 }
 
 // Lanes where rho > 0, rho <= max and u2 <= max (see bad_node in collision.hpp).
