@@ -209,21 +209,27 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
 
   // Odd steps, nodes [k0, k1): the slots of each node from the table into a buffer in L1, the
   // collision there in whole vectors as the dense odd pass does it (so that both round alike),
-  // and the values back. The plain loads and stores cost what vector gathers and scatters did
-  // (bench porous_mask, 1.7 ms an odd step either way on one thread).
+  // and the values back, by scalar loads and stores: vector gathers and scatters cost more (bench
+  // porous_mask, one thread, alternating runs: 1.69 ms an odd step against 1.88 with gathers).
   static constexpr std::ptrdiff_t block = 64;
+  // Kept scalar: the compiler would turn this loop into gathers.
+  __attribute__((optimize("no-tree-vectorize"))) static void
+  load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t k0, std::ptrdiff_t m,
+             T (&buf)[d2q9::q][block]) {
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+      const std::int32_t* slot = table + (k0 + l) * (d2q9::q - 1);
+      buf[0][l] = g[k0 + l];
+#pragma GCC unroll 8
+      for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[slot[a - 1]];
+    }
+  }
   void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
     alignas(64) T buf[q][block];
     T* const g = f;
     const std::int32_t* const table = odd;
     const std::ptrdiff_t m = k1 - k0;
-    for (std::ptrdiff_t l = 0; l < m; ++l) {
-      const std::int32_t* slot = table + (k0 + l) * (q - 1);
-      buf[0][l] = g[k0 + l];
-#pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) buf[a][l] = g[slot[a - 1]];
-    }
+    load_slots(g, table, k0, m, buf);
 #if defined(__AVX512F__)
     // In whole vectors, as the dense pass's odd steps are, so that both round alike.
     using V = Vec512<T>;
