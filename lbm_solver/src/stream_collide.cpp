@@ -71,9 +71,10 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
   // and 1024^2). Here each such direction is loaded from the two aligned vectors it spans and
   // its lanes shifted in registers, and stored shifted, with the vector before, by aligned
   // stores. The nodes [begin, end) are whole aligned vectors (rebuild_runs); the memory written
-  // is the loop's above, element for element.
+  // is the loop's above, element for element. Flattened: left to itself the compiler calls the
+  // forced collision once per vector.
   template <bool Widened>
-  void shifted(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
+  [[gnu::flatten]] void shifted(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
     using V = Vec512<T>;
     using Mask = typename V::Mask;
