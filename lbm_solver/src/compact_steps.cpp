@@ -4,10 +4,12 @@
 // of fluid; here the fluid nodes are one list, updated in place in the AA pattern (Bailey et al.
 // 2009) like the dense lattice: even steps read and write a node's own nine slots, contiguous;
 // odd steps go through one table of the eight slots each node reads (and writes back), with plain
-// bounce-back and the periodic wrap folded in. A disc's interpolated links overwrite, before
-// each step, the bounced-back value with Yu et al.'s. The arithmetic is the dense passes', so the
-// populations and forces come out bit for bit the same; the dense array is the state between
-// calls.
+// bounce-back and the periodic wrap folded in. The nodes go in blocks, and just before a block
+// the disc links whose first node is in it overwrite the bounced-back value with Yu et al.'s,
+// while their slots are about to be needed in the cache anyway (as a pass of its own before the
+// step, disc by disc, the links cost about twice the step itself). The arithmetic is the dense
+// passes', so the populations and forces come out bit for bit the same; the dense array is the
+// state between calls.
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
@@ -15,7 +17,17 @@
 
 #include <algorithm>
 
+#include <omp.h>
+
 namespace hf::lbm {
+
+namespace {
+constexpr std::size_t compact_block = 64; // nodes a compact step takes at a time
+// The first block of part i of a sweep of `blocks` in `parts`, one part per thread.
+inline std::size_t part_first_block(std::size_t blocks, std::size_t i, int parts) {
+  return blocks * i / static_cast<std::size_t>(parts);
+}
+} // namespace
 
 template <typename T> bool Lattice<T>::compact_eligible() const {
   // Closed pores change which nodes are fluid as they open.
@@ -72,30 +84,39 @@ template <typename T> void Lattice<T>::build_compact() {
                         shift;
     }
   }
-  // Disc links, in the dense link pass's order. The slot of (a, y) before an odd step is opp(a)
-  // at y; before an even step the value arriving at y in direction a is in slot a at y. So f_in
-  // (towards the wall, bounced back) is slot opp(a) at x_f in both phases; x_f's value away from
-  // the wall and x_ff's towards it are slot a at x_f and slot opp(a) at x_ff, one way round before
-  // odd steps and the other before even ones.
+  // Disc links. The slot of (a, y) before an odd step is opp(a) at y; before an even step the
+  // value arriving at y in direction a is in slot a at y. So f_in (towards the wall, bounced back)
+  // is slot opp(a) at x_f in both phases; x_f's value away from the wall and x_ff's towards it are
+  // slot a at x_f and slot opp(a) at x_ff, one way round before odd steps and the other before
+  // even ones. In both phases the slots a link reads and writes are those x_f and x_ff update, so
+  // the link can run just before the sweep reaches the first of the two (its key).
   CompactLinks& cl = c.links;
   cl = CompactLinks{};
   const int nd = disc_count();
   cl.first.assign(static_cast<std::size_t>(nd) + 1, 0);
   cl.drag.assign(static_cast<std::size_t>(nd), {0.0, 0.0, 0.0, 0.0});
+  struct Update {
+    std::int32_t key, last, in, own, far, link;
+    T arrived, near;
+  };
+  std::vector<Update> updates;
   for (int k = 0; k < nd; ++k) {
     auto& drag = cl.drag[static_cast<std::size_t>(k)];
     for (const Link& link : links_[k]) {
       const int a = link.dir, b = opposite[a];
-      const auto xf = static_cast<std::size_t>(id[static_cast<std::size_t>(link.node)]);
-      const auto xff =
-          link.interpolated ? static_cast<std::size_t>(id[static_cast<std::size_t>(link.far)]) : xf;
-      cl.in.push_back(static_cast<std::int32_t>(b * nf + xf));
-      cl.own.push_back(static_cast<std::int32_t>(a * nf + xf));
-      cl.far.push_back(static_cast<std::int32_t>(b * nf + xff));
-      cl.dir.push_back(static_cast<std::uint8_t>(a));
-      cl.interpolated.push_back(link.interpolated);
+      const auto xf = id[static_cast<std::size_t>(link.node)];
+      const auto xff = link.interpolated ? id[static_cast<std::size_t>(link.far)] : xf;
       const LinkWeights<T> lw = link_weights<T>(link.interpolated, link.delta);
-      cl.weights.push_back(lw);
+      const auto in = static_cast<std::int32_t>(b * nf + std::size_t(xf));
+      // Yu et al.'s weights of f_in and f_away are the same. Plain bounce-back reads f_in alone:
+      // its three slots are f_in's, weighted 1, 0, 0 (exactly f_in).
+      const bool yu = link.interpolated;
+      const auto own = yu ? static_cast<std::int32_t>(a * nf + std::size_t(xf)) : in;
+      const auto far = yu ? static_cast<std::int32_t>(b * nf + std::size_t(xff)) : in;
+      updates.push_back({std::min(xf, xff), std::max(xf, xff), in, own, far,
+                         static_cast<std::int32_t>(cl.dir.size()), yu ? lw.arrived : T(1),
+                         yu ? lw.in : T(0)});
+      cl.dir.push_back(static_cast<std::uint8_t>(a));
       const T rx = T(link.ox + link.delta * ex[a]), ry = T(link.oy + link.delta * ey[a]);
       cl.rx.push_back(rx);
       cl.ry.push_back(ry);
@@ -107,48 +128,61 @@ template <typename T> void Lattice<T>::build_compact() {
       drag[2] += cw * ey[a] * ey[a];
       drag[3] += cw * rxe * rxe;
     }
-    cl.first[static_cast<std::size_t>(k) + 1] = static_cast<std::int32_t>(cl.in.size());
-    if (!links_[k].empty()) cl.order.push_back(k);
+    cl.first[static_cast<std::size_t>(k) + 1] = static_cast<std::int32_t>(cl.dir.size());
   }
-  // Each thread takes one band of heights, so threads seldom write the same cache lines; within a
-  // band the discs keep their own order, whose far-apart neighbours overlap their memory latencies
-  // better than discs side by side (measured: 5.0 against 8.1 f on one thread, bench porous).
-  const int bands = threads();
-  auto band = [&](std::int32_t k) { return std::min(bands - 1, int(py_[k] / ny_ * bands)); };
-  std::stable_sort(cl.order.begin(), cl.order.end(),
-                   [&](std::int32_t m, std::int32_t k) { return band(m) < band(k); });
+  cl.pair.assign(cl.dir.size(), 0.0);
+  // The sweep goes in one part per thread. A link whose second node lies in a later part than
+  // its first runs before the sweep (early); the others in the order of their first node.
+  const std::size_t blocks = (nf + compact_block - 1) / compact_block;
+  cl.parts = threads();
+  auto end_of_part = [&](std::size_t key) {
+    std::size_t part = 0;
+    while (part_first_block(blocks, part + 1, cl.parts) * compact_block <= key) ++part;
+    return part_first_block(blocks, part + 1, cl.parts) * compact_block;
+  };
+  auto early = [&](const Update& u) {
+    return std::size_t(u.last) >= end_of_part(std::size_t(u.key));
+  };
+  std::stable_sort(updates.begin(), updates.end(), [&](const Update& u, const Update& v) {
+    const bool eu = early(u), ev = early(v);
+    return eu != ev ? eu : u.key < v.key;
+  });
+  cl.block_first.assign(blocks + 1, 0);
+  for (const Update& u : updates) {
+    if (early(u))
+      ++cl.early;
+    else
+      ++cl.block_first[static_cast<std::size_t>(u.key) / compact_block + 1];
+    cl.in.push_back(u.in);
+    cl.own.push_back(u.own);
+    cl.far.push_back(u.far);
+    cl.link.push_back(u.link);
+    cl.arrived.push_back(u.arrived);
+    cl.near.push_back(u.near);
+  }
+  cl.block_first[0] = cl.early;
+  for (std::size_t b = 0; b < blocks; ++b) cl.block_first[b + 1] += cl.block_first[b];
   c.f = AlignedBuffer<T>(q * nf);
   c.valid = true;
 }
 
-template <typename T> void Lattice<T>::compact_disc_links(bool odd) {
+template <typename T> void Lattice<T>::compact_disc_forces() {
   using namespace d2q9;
   const CompactLinks& cl = compact_.links;
-  T* const g = compact_.f.data();
   const double rho0 = params_.rho0;
-  const auto nd = static_cast<std::ptrdiff_t>(cl.order.size());
+  const int nd = disc_count();
 #pragma omp parallel for schedule(static) num_threads(threads()) if (nd >= min_parallel_discs)
-  for (std::ptrdiff_t o = 0; o < nd; ++o) {
-    const int k = cl.order[static_cast<std::size_t>(o)];
+  for (int k = 0; k < nd; ++k) {
     const std::int32_t begin = cl.first[static_cast<std::size_t>(k)];
     const std::int32_t end = cl.first[static_cast<std::size_t>(k) + 1];
+    if (begin == end) continue;
     pfelt_[k] = 1;
     double force_x = 0.0, force_y = 0.0, torque = 0.0;
     for (std::int32_t l = begin; l < end; ++l) {
       const auto at = static_cast<std::size_t>(l);
       const int a = cl.dir[at];
-      const auto in = static_cast<std::size_t>(cl.in[at]);
-      const T f_in = g[in];
-      T f_out = f_in; // plain bounce-back is folded into the step's table
-      if (cl.interpolated[at]) {
-        const auto own = static_cast<std::size_t>(cl.own[at]);
-        const auto far = static_cast<std::size_t>(cl.far[at]);
-        const T f_away = g[odd ? own : far], f_arrived = g[odd ? far : own];
-        f_out = link_out(cl.weights[at], f_arrived, f_in, f_away, T(0));
-        g[in] = f_out;
-      }
       // The momentum exchange of apply_disc_links with the wall at rest.
-      const double gauge = double(f_in) + double(f_out) - 2.0 * w[a] * rho0;
+      const double gauge = cl.pair[at] - 2.0 * w[a] * rho0;
       const double lfx = double(ex[a]) * gauge, lfy = double(ey[a]) * gauge;
       force_x += lfx;
       force_y += lfy;
@@ -167,51 +201,103 @@ template <typename T> void Lattice<T>::compact_disc_links(bool odd) {
 
 namespace {
 
+// Links ahead whose slots are fetched (bench porous, one thread, five alternating runs: 2.55 f
+// against 2.65 without; 16 and 64 the same as 32).
+constexpr std::size_t link_prefetch = 32;
+
+// Disc link updates [u0, u1) of CompactLinks `cl`: Yu et al.'s value written over the bounced-back
+// one, and f_in + f_out kept for the forces.
+template <bool Odd, typename Links, typename T>
+void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_t u1) {
+  for (std::int32_t u = u0; u < u1; ++u) {
+    const auto at = static_cast<std::size_t>(u);
+    // The slots of the links a little ahead, the next block's included: they are not in the cache
+    // yet, their nodes' step comes later.
+    if (at + link_prefetch < cl.in.size()) {
+      __builtin_prefetch(g + cl.in[at + link_prefetch], 1);
+      __builtin_prefetch(g + cl.own[at + link_prefetch]);
+      __builtin_prefetch(g + cl.far[at + link_prefetch]);
+    }
+    const auto in = static_cast<std::size_t>(cl.in[at]);
+    const auto own = static_cast<std::size_t>(cl.own[at]);
+    const auto far = static_cast<std::size_t>(cl.far[at]);
+    const T f_in = g[in];
+    const T f_away = g[Odd ? own : far], f_arrived = g[Odd ? far : own];
+    const LinkWeights<T> lw{cl.arrived[at], cl.near[at], cl.near[at], T(0)};
+    const T f_out = link_out(lw, f_arrived, f_in, f_away, T(0));
+    g[in] = f_out;
+    pair[static_cast<std::size_t>(cl.link[at])] = double(f_in) + double(f_out);
+  }
+}
+
 template <bool Forced, bool Odd, typename T> struct CompactKernel {
   T* f;
   const std::int32_t* odd;
   std::size_t nf;
   CollisionCoefficients<T> c;
+  static constexpr auto block = static_cast<std::ptrdiff_t>(compact_block);
 
-  // One step over every fluid node; returns the max |u|^2 and the count of bad nodes, as the
-  // dense bulk pass does.
-  void operator()(int threads, bool parallel, T& max_u2, std::int64_t& bad) const {
+  // One step over every fluid node, block by block, each block's disc links just before it;
+  // returns the max |u|^2 and the count of bad nodes, as the dense bulk pass does.
+  template <typename Links>
+  void operator()(const Links& cl, double* pair, int threads, bool parallel, T& max_u2,
+                  std::int64_t& bad) const {
     T mu2 = T(0);
     std::int64_t nbad = 0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
-    if constexpr (Odd) {
-      const std::ptrdiff_t blocks = (n + block - 1) / block;
-#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)                      \
-    reduction(max : mu2) reduction(+ : nbad)
-      for (std::ptrdiff_t b = 0; b < blocks; ++b)
-        odd_block(b * block, std::min(n, (b + 1) * block), mu2, nbad);
-    } else {
-      T* const g = f;
-#pragma omp parallel for simd schedule(static) num_threads(threads) if (parallel)                 \
-    reduction(max : mu2) reduction(+ : nbad)
-      for (std::ptrdiff_t k = 0; k < n; ++k) {
-        // Even steps: the node's own slots, contiguous over k.
-        T fx[d2q9::q];
-#pragma GCC unroll 9
-        for (int a = 0; a < d2q9::q; ++a) fx[a] = g[a * n + k];
-        T rho, u2;
-        collide<Forced>(fx, c, rho, u2);
-        // Each value leaves through the slot its opposite came in by (in place, AA pattern).
-#pragma GCC unroll 9
-        for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];
-        mu2 = std::max(mu2, u2);
-        nbad += bad_node(rho, u2);
+    const std::ptrdiff_t blocks = (n + block - 1) / block;
+#pragma omp parallel num_threads(threads) if (parallel) reduction(max : mu2) reduction(+ : nbad)
+    {
+#pragma omp single
+      run_links<Odd>(cl, f, pair, 0, cl.early);
+#pragma omp for schedule(static, 1)
+      for (int part = 0; part < cl.parts; ++part) {
+        const auto b1 = static_cast<std::ptrdiff_t>(
+            part_first_block(std::size_t(blocks), std::size_t(part) + 1, cl.parts));
+        for (auto b = static_cast<std::ptrdiff_t>(
+                 part_first_block(std::size_t(blocks), std::size_t(part), cl.parts));
+             b < b1; ++b) {
+          run_links<Odd>(cl, f, pair, cl.block_first[std::size_t(b)],
+                         cl.block_first[std::size_t(b) + 1]);
+          const std::ptrdiff_t k0 = b * block, k1 = std::min(n, k0 + block);
+          if constexpr (Odd)
+            odd_block(k0, k1, mu2, nbad);
+          else
+            even_block(k0, k1, mu2, nbad);
+        }
       }
     }
     max_u2 = mu2;
     bad = nbad;
   }
 
+  // Even steps, nodes [k0, k1): the node's own slots, contiguous over k.
+  void even_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+    T* const g = f;
+    const auto n = static_cast<std::ptrdiff_t>(nf);
+    T mu2 = max_u2;
+    std::int64_t nbad = 0;
+#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
+    for (std::ptrdiff_t k = k0; k < k1; ++k) {
+      T fx[d2q9::q];
+#pragma GCC unroll 9
+      for (int a = 0; a < d2q9::q; ++a) fx[a] = g[a * n + k];
+      T rho, u2;
+      collide<Forced>(fx, c, rho, u2);
+      // Each value leaves through the slot its opposite came in by (in place, AA pattern).
+#pragma GCC unroll 9
+      for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];
+      mu2 = std::max(mu2, u2);
+      nbad += bad_node(rho, u2);
+    }
+    max_u2 = mu2;
+    bad += nbad;
+  }
+
   // Odd steps, nodes [k0, k1): the slots of each node from the table into a buffer in L1, the
   // collision there in whole vectors as the dense odd pass does it (so that both round alike),
   // and the values back, by scalar loads and stores: vector gathers and scatters cost more (bench
   // porous_mask, one thread, alternating runs: 1.69 ms an odd step against 1.88 with gathers).
-  static constexpr std::ptrdiff_t block = 64;
   // Kept scalar: the compiler would turn this loop into gathers.
   __attribute__((optimize("no-tree-vectorize"))) static void
   load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t k0, std::ptrdiff_t m,
@@ -306,14 +392,13 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
   for (int s = 0; s < n; ++s) {
-    if (!c.links.in.empty()) compact_disc_links(swapped_);
     T mu2 = T(0);
     auto run = [&](auto kernel) {
       kernel.f = c.f.data();
       kernel.odd = c.odd.data();
       kernel.nf = nf;
       kernel.c = coefficients;
-      kernel(threads(), parallel, mu2, bad_nodes_);
+      kernel(c.links, c.links.pair.data(), threads(), parallel, mu2, bad_nodes_);
     };
     if (forced && swapped_)
       run(CompactKernel<true, true, T>{});
@@ -323,6 +408,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       run(CompactKernel<false, true, T>{});
     else
       run(CompactKernel<false, false, T>{});
+    if (!c.links.in.empty()) compact_disc_forces();
     max_u2_ = double(mu2);
     swapped_ = !swapped_;
     ++step_;
@@ -341,7 +427,7 @@ template void Lattice<float>::build_compact();
 template void Lattice<double>::build_compact();
 template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
-template void Lattice<float>::compact_disc_links(bool);
-template void Lattice<double>::compact_disc_links(bool);
+template void Lattice<float>::compact_disc_forces();
+template void Lattice<double>::compact_disc_forces();
 
 } // namespace hf::lbm

@@ -12,12 +12,15 @@ namespace {
 
 using namespace hf::lbm;
 
-// A 96 x 80 TRT lattice, periodic with a body force or in a box of walls at rest, whose solid
-// `place` puts down; in the box the fluid starts swirling.
-template <typename T, typename Place> Lattice<T> scene(bool compact, bool walled, Place&& place) {
+// A TRT lattice (96 x 80 unless told), periodic with a body force or in a box of walls at rest,
+// whose solid `place` puts down; in the box the fluid starts swirling.
+template <typename T, typename Place>
+Lattice<T> scene(bool compact, bool walled, Place&& place, int nx = 96, int ny = 80,
+                 int threads = 0) {
   LatticeParams p;
-  p.nx = 96;
-  p.ny = 80;
+  p.nx = nx;
+  p.ny = ny;
+  p.threads = threads;
   p.tau = 0.7;
   p.collision = Collision::Trt;
   p.compact_steps = compact;
@@ -50,13 +53,17 @@ template <typename T> Lattice<T> porous(bool compact, bool walled) {
 }
 
 // A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid.
-template <typename T> Lattice<T> packing(bool compact, bool walled) {
-  return scene<T>(compact, walled, [](Lattice<T>& lat) {
-    std::mt19937 rng(9);
-    std::uniform_real_distribution<double> x(0.0, lat.nx()), y(0.0, lat.ny()), r(1.5, 5.0);
-    while (double(lat.fluid_nodes()) / (lat.nx() * lat.ny()) > 0.4)
-      lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
-  });
+template <typename T>
+Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int threads = 0) {
+  return scene<T>(
+      compact, walled,
+      [](Lattice<T>& lat) {
+        std::mt19937 rng(9);
+        std::uniform_real_distribution<double> x(0.0, lat.nx()), y(0.0, lat.ny()), r(1.5, 5.0);
+        while (double(lat.fluid_nodes()) / (lat.nx() * lat.ny()) > 0.4)
+          lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
+      },
+      nx, ny, threads);
 }
 
 // Step both lattices by calls of odd and even lengths (both AA phases start and end a call) and
@@ -120,6 +127,19 @@ TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
   expect_same_with_discs<float>(false);
   expect_same_with_discs<double>(true);
   expect_same_with_discs<float>(true);
+}
+
+// Threads share a compact step by parts of the node list, and a disc link whose two nodes fall
+// to two parts runs before the others; 384 x 256 at 40 % fluid is past the lattice's threshold
+// for threads (2^15 nodes), with parts of some 13 000 and 20 000 nodes.
+TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    Lattice<double> compact = packing<double>(true, false, 384, 256, threads);
+    Lattice<double> dense = packing<double>(false, false, 384, 256, threads);
+    ASSERT_GT(dense.fluid_nodes(), Lattice<double>::min_parallel_nodes);
+    expect_same(compact, dense);
+  }
 }
 
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {

@@ -196,7 +196,7 @@ private:
   bool compact_eligible() const;                           // compact_steps.cpp
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
-  void compact_disc_links(bool odd);                       // compact_steps.cpp
+  void compact_disc_forces();                              // compact_steps.cpp
   void inject();                                           // injection.cpp
   bool last_step_sound() const; // no bad node and no Mach past the limit (health.cpp)
   void check_health();          // health.cpp
@@ -228,18 +228,23 @@ private:
   bool mask_dirty_ = true;
   // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
   // padded indices, the slots odd steps read, the dense addresses before an even step, and the
-  // populations, nine arrays of node.size(). The links of discs at rest, by disc (first[k] to
-  // first[k + 1]), visited by bands of height, one per thread: the compact slot of f_in, where
-  // f_out goes too, the slots of xf's value away from the wall and of x_ff's towards it (which is
-  // which flips with the phase), the Yu et al. weights, and the cut point from the centre; and each
-  // disc's drag terms of one step.
+  // populations, nine arrays of node.size(). The links of discs at rest: for the forces, by disc
+  // (first[k] to first[k + 1]) in the dense link pass's order, their directions, cut points from
+  // the centre and f_in + f_out of the last step, and each disc's drag terms of one step; for the
+  // updates, those that run before the sweep first (early of them), then the others in the order
+  // of the sweep (block_first per block of nodes; parts, the sweep's parts, one per thread): the
+  // compact slot of f_in, where f_out goes too, the slots of xf's value away from the wall and of
+  // x_ff's towards it (which is which flips with the phase), its link, and Yu et al.'s weights.
   struct CompactLinks {
-    std::vector<std::int32_t> order; // the discs with links, band by band
-    std::vector<std::int32_t> first, in, own, far;
-    std::vector<std::uint8_t> dir, interpolated;
-    std::vector<LinkWeights<T>> weights;
+    std::vector<std::int32_t> first;
+    std::vector<std::uint8_t> dir;
     std::vector<T> rx, ry;
+    std::vector<double> pair;
     std::vector<std::array<double, 4>> drag; // dxx, dxy, dyy, dr
+    std::vector<std::int32_t> block_first, in, own, far, link;
+    std::int32_t early = 0;
+    int parts = 1;
+    std::vector<T> arrived, near;
   };
   struct Compact {
     std::vector<std::int32_t> node, odd;
