@@ -4,6 +4,7 @@
 #include "hf/lbm/lattice.hpp"
 
 #include "link_geometry.hpp"
+#include "moved_disc_links.hpp"
 
 #include <cmath>
 
@@ -32,6 +33,22 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     const bool inverse = pinverse_[k];
     const bool moved = sx != 0.0 || sy != 0.0;
     const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
+#if defined(__AVX512F__)
+    // A disc in motion: eight links at a time in vector lanes. A disc at rest keeps to the loop
+    // below, whose sums compact steps repeat bit for bit.
+    if (density_valid_ && (moved || vx != T(0) || vy != T(0) || om != T(0))) {
+      const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
+      const LinkSums s = moved_disc_links(links.data(), links.size(), fa, density, motion, rho0);
+      fx_sum_[k] += s.fx;
+      fy_sum_[k] += s.fy;
+      t_sum_[k] += s.torque;
+      dxx_sum_[k] += s.dxx;
+      dxy_sum_[k] += s.dxy;
+      dyy_sum_[k] += s.dyy;
+      dr_sum_[k] += s.dr;
+      continue;
+    }
+#endif
     double force_x = 0.0, force_y = 0.0, torque = 0.0;
     double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
     std::int32_t rho_node = -1;
