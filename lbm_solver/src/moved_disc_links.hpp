@@ -92,8 +92,20 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
   const __m512d six = _mm512_set1_pd(6.0), six_rho0 = _mm512_set1_pd(6.0 * rho0),
                 two_rho0 = _mm512_set1_pd(2.0 * rho0);
   __m512d sfx = zero, sfy = zero, storque = zero, sxx = zero, sxy = zero, syy = zero, sr = zero;
-  for (std::size_t l = 0; l < nl; l += 8) {
-    const __mmask8 m = nl - l >= 8 ? __mmask8(0xff) : __mmask8((1u << (nl - l)) - 1);
+  // What a chunk of eight links reads: its records, and the populations and densities they
+  // point at. The loop fetches the next chunk before it works on this one, so that the gathers'
+  // waits on the cache overlap the arithmetic: fetched in turn, most of the pass's samples in
+  // borehole_small sat on the instructions after the gathers, and its LBM compute took 12.3 and
+  // 12.5 s against 11.7 and 12.0 s now (alternating runs; the 1024^2 bench did not change).
+  struct Chunk {
+    __mmask8 m, yu;
+    __m512i dir, at_target;
+    __m512d ox, oy, delta, f_in, f_arrived, f_away, rho_w;
+  };
+  auto fetch = [&](std::size_t l) {
+    Chunk c;
+    c.m = nl - l >= 8 ? __mmask8(0xff) : __mmask8((1u << (nl - l)) - 1);
+    const __mmask8 m = c.m;
     const char* rec = reinterpret_cast<const char*>(links + l);
     const __m256i none = _mm256_setzero_si256();
     const __m256i node =
@@ -104,11 +116,32 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
     // dir and interpolated are the first two bytes of the word at dir.
     const __m256i flags =
         _mm256_mmask_i32gather_epi32(none, m, record, rec + offsetof(Link, dir), 1);
-    const __mmask8 yu = _mm256_mask_test_epi32_mask(m, flags, _mm256_set1_epi32(0xff00));
-    const __m512i dir = _mm512_cvtepi32_epi64(
+    c.yu = _mm256_mask_test_epi32_mask(m, flags, _mm256_set1_epi32(0xff00));
+    c.dir = _mm512_cvtepi32_epi64(
         _mm256_sub_epi32(_mm256_and_si256(flags, _mm256_set1_epi32(0xff)), _mm256_set1_epi32(1)));
-    const __m512d ox = _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, ox), 1);
-    const __m512d oy = _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, oy), 1);
+    c.ox = _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, ox), 1);
+    c.oy = _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, oy), 1);
+    c.delta =
+        d.moved ? zero : _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, delta), 1);
+    c.rho_w = gather_nodes(m, node, density);
+    const __m512i xf = _mm512_slli_epi64(_mm512_cvtepi32_epi64(node), sizeof(T) == 8 ? 3 : 2);
+    const __m512i xff = _mm512_slli_epi64(_mm512_cvtepi32_epi64(far), sizeof(T) == 8 ? 3 : 2);
+    const __m512i xt = _mm512_slli_epi64(_mm512_cvtepi32_epi64(target), sizeof(T) == 8 ? 3 : 2);
+    const __m512i a_off = _mm512_permutexvar_epi64(c.dir, off_v);
+    const __m512i b_off = _mm512_permutexvar_epi64(c.dir, opp_v);
+    c.f_in = gather(m, _mm512_add_epi64(a_off, xf), fa[0]);
+    c.f_arrived = gather(m, _mm512_add_epi64(a_off, xff), fa[0]);
+    c.f_away = gather(m, _mm512_add_epi64(b_off, xf), fa[0]);
+    c.at_target = _mm512_add_epi64(b_off, xt);
+    return c;
+  };
+  Chunk next = fetch(0);
+  for (std::size_t l = 0; l < nl; l += 8) {
+    const Chunk c = next;
+    if (l + 8 < nl) next = fetch(l + 8);
+    const __mmask8 m = c.m, yu = c.yu;
+    const __m512i dir = c.dir;
+    const __m512d ox = c.ox, oy = c.oy;
     const __m512d e_x = _mm512_permutexvar_pd(dir, ex_v), e_y = _mm512_permutexvar_pd(dir, ey_v);
     const __m512d w_a = _mm512_permutexvar_pd(dir, w_v);
     // wall_fraction (link_geometry.hpp): the root in [0, 1] of |x_f + t e_a - x_c| = r.
@@ -125,9 +158,7 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
     const __m512d t =
         d.inverse ? _mm512_mul_pd(_mm512_sub_pd(root, half_bb), inv_aa)
                   : _mm512_mul_pd(_mm512_sub_pd(zero, _mm512_add_pd(half_bb, root)), inv_aa);
-    const __m512d delta =
-        d.moved ? _mm512_min_pd(one, _mm512_max_pd(zero, t))
-                : _mm512_mask_i32gather_pd(zero, m, record, rec + offsetof(Link, delta), 1);
+    const __m512d delta = d.moved ? _mm512_min_pd(one, _mm512_max_pd(zero, t)) : c.delta;
     // link_weights (link_weights.hpp); plain bounce-back (no second fluid node) is 0, 1, 0, 1.
     const __m512d inv = _mm512_div_pd(one, _mm512_add_pd(one, delta));
     const __m512d w_arrived =
@@ -139,22 +170,14 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
     const __m512d rx = _mm512_fmadd_pd(delta, e_x, fx), ry = _mm512_fmadd_pd(delta, e_y, fy);
     const __m512d uwx = _mm512_fnmadd_pd(om, ry, vx), uwy = _mm512_fmadd_pd(om, rx, vy);
     const __m512d eu = _mm512_fmadd_pd(e_x, uwx, _mm512_mul_pd(e_y, uwy));
-    const __m512d rho_w = gather_nodes(m, node, density);
+    const __m512d rho_w = c.rho_w, f_in = c.f_in, f_arrived = c.f_arrived, f_away = c.f_away;
     const __m512d wall_term = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(six, w_a), rho_w), eu);
     // Yu et al. 2003 (the seed's Eq. 5), as in apply_disc_links.
-    const __m512i xf = _mm512_slli_epi64(_mm512_cvtepi32_epi64(node), sizeof(T) == 8 ? 3 : 2);
-    const __m512i xff = _mm512_slli_epi64(_mm512_cvtepi32_epi64(far), sizeof(T) == 8 ? 3 : 2);
-    const __m512i xt = _mm512_slli_epi64(_mm512_cvtepi32_epi64(target), sizeof(T) == 8 ? 3 : 2);
-    const __m512i a_off = _mm512_permutexvar_epi64(dir, off_v);
-    const __m512i b_off = _mm512_permutexvar_epi64(dir, opp_v);
-    const __m512d f_in = gather(m, _mm512_add_epi64(a_off, xf), fa[0]);
-    const __m512d f_arrived = gather(m, _mm512_add_epi64(a_off, xff), fa[0]);
-    const __m512d f_away = gather(m, _mm512_add_epi64(b_off, xf), fa[0]);
     __m512d f_out = _mm512_mul_pd(w_arrived, f_arrived);
     f_out = _mm512_fmadd_pd(w_in, f_in, f_out);
     f_out = _mm512_fmadd_pd(w_away, f_away, f_out);
     f_out = _mm512_fnmadd_pd(w_wall, wall_term, f_out);
-    scatter(m, _mm512_add_epi64(b_off, xt), fa[0], f_out);
+    scatter(m, c.at_target, fa[0], f_out);
     // Wen et al. 2014, less the reference pressure (see apply_disc_links).
     const __m512d gauge = _mm512_fnmadd_pd(two_rho0, w_a, _mm512_add_pd(f_in, f_out));
     const __m512d diff = _mm512_sub_pd(f_in, f_out);
@@ -164,12 +187,12 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
     sfy = _mm512_mask_add_pd(sfy, m, sfy, lfy);
     storque =
         _mm512_mask_add_pd(storque, m, storque, _mm512_fmsub_pd(rx, lfy, _mm512_mul_pd(ry, lfx)));
-    const __m512d c = _mm512_mul_pd(_mm512_mul_pd(w_wall, six_rho0), w_a);
+    const __m512d cw = _mm512_mul_pd(_mm512_mul_pd(w_wall, six_rho0), w_a);
     const __m512d rxe = _mm512_fmsub_pd(rx, e_y, _mm512_mul_pd(ry, e_x));
-    sxx = _mm512_mask_add_pd(sxx, m, sxx, _mm512_mul_pd(c, _mm512_mul_pd(e_x, e_x)));
-    sxy = _mm512_mask_add_pd(sxy, m, sxy, _mm512_mul_pd(c, _mm512_mul_pd(e_x, e_y)));
-    syy = _mm512_mask_add_pd(syy, m, syy, _mm512_mul_pd(c, _mm512_mul_pd(e_y, e_y)));
-    sr = _mm512_mask_add_pd(sr, m, sr, _mm512_mul_pd(c, _mm512_mul_pd(rxe, rxe)));
+    sxx = _mm512_mask_add_pd(sxx, m, sxx, _mm512_mul_pd(cw, _mm512_mul_pd(e_x, e_x)));
+    sxy = _mm512_mask_add_pd(sxy, m, sxy, _mm512_mul_pd(cw, _mm512_mul_pd(e_x, e_y)));
+    syy = _mm512_mask_add_pd(syy, m, syy, _mm512_mul_pd(cw, _mm512_mul_pd(e_y, e_y)));
+    sr = _mm512_mask_add_pd(sr, m, sr, _mm512_mul_pd(cw, _mm512_mul_pd(rxe, rxe)));
   }
   LinkSums s;
   s.fx = _mm512_reduce_add_pd(sfx);
