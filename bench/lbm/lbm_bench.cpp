@@ -25,7 +25,8 @@ struct Options {
   int repetitions = 5;
   std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
   int threads = 0;  // run only this thread count; 1 and 2 when 0
-  int size = 0;     // cavity: only this lattice size; 1024 and 4096 when 0
+  int size = 0; // cavity: only this lattice size (1024 and 4096 when 0); moving_discs: this size
+                // with the same density of discs (1024 when 0)
 };
 
 double median(std::vector<double> v) {
@@ -152,10 +153,11 @@ template <typename T> void bulk(int n, int threads, const Options& o) {
         extra);
 }
 
-// A few thousand discs moving through a periodic 1024^2 box; MLUPS per fluid node, against the
-// bulk cavity rate of the same lattice.
+// A few thousand discs moving through a periodic 1024^2 box (or as many per node in another size);
+// MLUPS per fluid node, against the bulk cavity rate of the same lattice.
 template <typename T> void moving_discs(int threads, const Options& o) {
-  const int n = 1024, count = 3000;
+  const int n = o.size > 0 ? o.size : 1024;
+  const int count = std::max(1, int(std::lround(3000.0 * n * n / (1024.0 * 1024.0))));
   Lattice<T> bulk_lattice = cavity<T>(n, threads);
   Lattice<T> lat(bulk_params(n, threads));
   std::mt19937 rng(7);
