@@ -89,12 +89,17 @@ TEST(MovingDisc, CrossingPeriodicBoxKeepsMass) {
       << "no node much faster than the disc: no spurious pressure waves";
 }
 
-TEST(MovingDisc, FloatBuildRuns) {
+// A periodic box of fluid at rest, tau 0.8.
+template <typename T> Lattice<T> box(int nx, int ny) {
   LatticeParams p;
-  p.nx = 64;
-  p.ny = 48;
+  p.nx = nx;
+  p.ny = ny;
   p.tau = 0.8;
-  Lattice<float> lat(p);
+  return Lattice<T>(p);
+}
+
+TEST(MovingDisc, FloatBuildRuns) {
+  Lattice<float> lat = box<float>(64, 48);
   const int k = lat.add_disc(Disc{20.0, 24.0, 0.05, 0.0, 0.0, 6.0, false, Motion::Moving});
   lat.step(400);
   EXPECT_NEAR(lat.disc(k).x, 40.0, 1e-9) << "the disc advances by its velocity each step";
@@ -105,11 +110,7 @@ TEST(MovingDisc, FloatBuildRuns) {
 // the machine has them) as the double one: a spinning disc moving through a box gives the same
 // force and torque to within float's rounding (measured: some 3e-6 relative; the test allows 1e-4).
 template <typename T> std::array<double, 3> spinning_disc_load() {
-  LatticeParams p;
-  p.nx = 96;
-  p.ny = 64;
-  p.tau = 0.8;
-  Lattice<T> lat(p);
+  Lattice<T> lat = box<T>(96, 64);
   const int k = lat.add_disc(Disc{30.0, 31.5, 0.03, 0.01, 0.004, 7.2, false, Motion::Moving});
   lat.step(300);
   lat.reset_forces();
