@@ -98,6 +98,7 @@ template <typename T> void Lattice<T>::build_compact() {
   struct Update {
     std::int32_t key, last, in, own, far, link;
     T arrived, near;
+    bool early = false;
   };
   std::vector<Update> updates;
   for (int k = 0; k < nd; ++k) {
@@ -140,16 +141,13 @@ template <typename T> void Lattice<T>::build_compact() {
     while (part_first_block(blocks, part + 1, cl.parts) * compact_block <= key) ++part;
     return part_first_block(blocks, part + 1, cl.parts) * compact_block;
   };
-  auto early = [&](const Update& u) {
-    return std::size_t(u.last) >= end_of_part(std::size_t(u.key));
-  };
-  std::stable_sort(updates.begin(), updates.end(), [&](const Update& u, const Update& v) {
-    const bool eu = early(u), ev = early(v);
-    return eu != ev ? eu : u.key < v.key;
+  for (Update& u : updates) u.early = std::size_t(u.last) >= end_of_part(std::size_t(u.key));
+  std::stable_sort(updates.begin(), updates.end(), [](const Update& u, const Update& v) {
+    return u.early != v.early ? u.early : u.key < v.key;
   });
   cl.block_first.assign(blocks + 1, 0);
   for (const Update& u : updates) {
-    if (early(u))
+    if (u.early)
       ++cl.early;
     else
       ++cl.block_first[static_cast<std::size_t>(u.key) / compact_block + 1];
@@ -189,13 +187,7 @@ template <typename T> void Lattice<T>::compact_disc_forces() {
       torque += double(cl.rx[at]) * lfy - double(cl.ry[at]) * lfx;
     }
     const auto& drag = cl.drag[static_cast<std::size_t>(k)];
-    fx_sum_[k] += force_x;
-    fy_sum_[k] += force_y;
-    t_sum_[k] += torque;
-    dxx_sum_[k] += drag[0];
-    dxy_sum_[k] += drag[1];
-    dyy_sum_[k] += drag[2];
-    dr_sum_[k] += drag[3];
+    add_link_sums(k, {force_x, force_y, torque, drag[0], drag[1], drag[2], drag[3]});
   }
 }
 

@@ -38,14 +38,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     // below, whose sums compact steps repeat bit for bit.
     if (density_valid_ && (moved || vx != T(0) || vy != T(0) || om != T(0))) {
       const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
-      const LinkSums s = moved_disc_links(links.data(), links.size(), fa, density, motion, rho0);
-      fx_sum_[k] += s.fx;
-      fy_sum_[k] += s.fy;
-      t_sum_[k] += s.torque;
-      dxx_sum_[k] += s.dxx;
-      dxy_sum_[k] += s.dxy;
-      dyy_sum_[k] += s.dyy;
-      dr_sum_[k] += s.dr;
+      add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0));
       continue;
     }
 #endif
@@ -114,13 +107,7 @@ template <typename T> void Lattice<T>::apply_disc_links() {
       dyy += c * ey[a] * ey[a];
       dr += c * rxe * rxe;
     }
-    fx_sum_[k] += force_x;
-    fy_sum_[k] += force_y;
-    t_sum_[k] += torque;
-    dxx_sum_[k] += dxx;
-    dxy_sum_[k] += dxy;
-    dyy_sum_[k] += dyy;
-    dr_sum_[k] += dr;
+    add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
   }
 }
 

@@ -2,11 +2,12 @@
 // loop in apply_disc_links (curved_boundary.cpp), which derives each link's wall fraction (once
 // the disc has moved), Yu et al.'s weights, the wall term and the momentum exchange every step, so
 // that it is bound by its arithmetic, not its memory (as costly per link on a lattice that fits
-// in L2). The link
-// records and the populations are gathered, the values sent back scattered. Only with AVX-512.
+// in L2). The link records and the populations are gathered, the values sent back scattered.
+// Only with AVX-512.
 #pragma once
 #if defined(__AVX512F__)
 #include "hf/lbm/d2q9.hpp"
+#include "hf/lbm/link_weights.hpp"
 
 #include <immintrin.h>
 
@@ -25,11 +26,6 @@ namespace hf::lbm {
 struct DiscMotion {
   double sx, sy, r, vx, vy, omega;
   bool inverse, moved;
-};
-
-// A disc's momentum exchange summed over its links, and its wall-term drag (see drag()).
-struct LinkSums {
-  double fx = 0.0, fy = 0.0, torque = 0.0, dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
 };
 
 namespace moved_links_detail {

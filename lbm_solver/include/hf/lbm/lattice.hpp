@@ -197,7 +197,16 @@ private:
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
   void compact_disc_forces();                              // compact_steps.cpp
-  void inject();                                           // injection.cpp
+  void add_link_sums(int k, const LinkSums& s) {
+    fx_sum_[k] += s.fx;
+    fy_sum_[k] += s.fy;
+    t_sum_[k] += s.torque;
+    dxx_sum_[k] += s.dxx;
+    dxy_sum_[k] += s.dxy;
+    dyy_sum_[k] += s.dyy;
+    dr_sum_[k] += s.dr;
+  }
+  void inject();                // injection.cpp
   bool last_step_sound() const; // no bad node and no Mach past the limit (health.cpp)
   void check_health();          // health.cpp
   [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp

@@ -1,5 +1,6 @@
 // The weights of Yu et al. 2003 interpolated bounce-back on one link, from its wall fraction, and
-// the value it sends back into the fluid; shared by the dense link pass and compact steps.
+// the value it sends back into the fluid, and what a disc's links sum to; shared by the dense link
+// passes and compact steps.
 #pragma once
 
 namespace hf::lbm {
@@ -14,6 +15,12 @@ template <typename T> inline LinkWeights<T> link_weights(bool interpolated, doub
   const double inv = 1.0 / (1.0 + delta);
   return {T((1.0 - delta) * inv), T(delta * inv), T(delta * inv), T(inv)};
 }
+
+// A disc's momentum exchange summed over its links in one step, and its wall-term drag terms
+// (see Lattice::drag()).
+struct LinkSums {
+  double fx = 0.0, fy = 0.0, torque = 0.0, dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
+};
 
 template <typename T>
 inline T link_out(const LinkWeights<T>& lw, T f_arrived, T f_in, T f_away, T wall_term) {
