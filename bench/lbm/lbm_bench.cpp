@@ -226,6 +226,18 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   print(line + extra);
 }
 
+// The whole number `text` given to `option`, at least `least`; exits with a usage error otherwise.
+int count_argument(const char* option, const char* text, int least) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || v < least || v > 1 << 20) {
+    std::fprintf(stderr, "lbm_bench: %s needs a whole number of at least %d, got '%s'\n", option,
+                 least, text);
+    std::exit(2);
+  }
+  return int(v);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -237,9 +249,10 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
       o.only = argv[++i];
     } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
-      o.threads = std::atoi(argv[++i]);
+      o.threads = count_argument("--threads", argv[++i], 1);
     } else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
-      o.size = std::atoi(argv[++i]);
+      // Below 64 nodes a side the moving discs' scene has no room for its discs.
+      o.size = count_argument("--size", argv[++i], 64);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
           "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous|porous_mask] "
