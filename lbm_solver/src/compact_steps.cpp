@@ -290,8 +290,9 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
   // collision there in whole vectors as the dense odd pass does it (so that both round alike),
   // and the values back, by scalar loads and stores: vector gathers and scatters cost more (bench
   // porous_mask, one thread, alternating runs: 1.69 ms an odd step against 1.88 with gathers).
-  // Kept scalar: the compiler would turn this loop into gathers.
-  __attribute__((optimize("no-tree-vectorize"))) static void
+  // Kept scalar and out of line: the compiler would turn this loop into gathers, also once
+  // inlined into the flattened odd_block.
+  __attribute__((optimize("no-tree-vectorize"), noinline)) static void
   load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t k0, std::ptrdiff_t m,
              T (&buf)[d2q9::q][block]) {
     for (std::ptrdiff_t l = 0; l < m; ++l) {
@@ -301,7 +302,11 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
       for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[slot[a - 1]];
     }
   }
-  void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+  // Flattened: left to itself the compiler calls the forced collision once per vector (bench
+  // porous_mask, one thread, old and new binaries run at once, one per core, four pairs: 121
+  // against 110 MLUPS, medians).
+  [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
+                                  std::int64_t& bad) const {
     using namespace d2q9;
     alignas(64) T buf[q][block];
     T* const g = f;
