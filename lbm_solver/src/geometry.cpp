@@ -358,8 +358,6 @@ template <typename T> void Lattice<T>::rebuild_runs(int j) {
   const std::size_t row = index(0, j);
   const auto first = static_cast<std::int32_t>(row);
   const auto last = static_cast<std::int32_t>(row + stride_ - lead_); // past the row's storage
-  for (std::int32_t x = first; x < last; ++x)
-    fluid_flag_[static_cast<std::size_t>(x)] = T(kind_[static_cast<std::size_t>(x)] == fluid);
   std::int32_t count = 0;
   bool widened = false;
   int i = 0;

@@ -84,7 +84,6 @@ Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.n
   runs_.resize(static_cast<std::size_t>(ny_));
   row_active_.assign(static_cast<std::size_t>(ny_), 0);
   row_widened_.assign(static_cast<std::size_t>(ny_), 0);
-  fluid_flag_ = AlignedBuffer<T>(n_);
   row_dirty_.assign(static_cast<std::size_t>(ny_), 1);
   set_equilibrium(params_.rho0, 0.0, 0.0);
 }

@@ -14,10 +14,11 @@
 #include <cstddef>
 #include <cstdint>
 
-// GCC 12's AVX-512 intrinsics start from _mm512_undefined_*(), which -Wmaybe-uninitialized takes
-// for an uninitialized read (GCC bug 105593).
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_*(), which -Wmaybe-uninitialized and
+// -Wuninitialized take for an uninitialized read (GCC bug 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
 namespace hf::lbm {
 

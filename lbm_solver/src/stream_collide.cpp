@@ -14,13 +14,16 @@
 
 namespace hf::lbm {
 
+static_assert(static_cast<int>(NodeKind::Fluid) == 0, "the bulk pass takes kind 0 for fluid");
+
 namespace {
 
 template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
   const T* src[d2q9::q]; // src[a][x]: what arrives at x in direction a
   T* dst[d2q9::q];       // dst[a][x]: where x's post-collision value of direction a goes
   T* density;     // written only when StoreDensity: the moving-wall term of the links reads it
-  const T* fluid; // 1 at fluid nodes, 0 elsewhere: a widened run's other lanes are not checked
+  // Node kinds, 0 at fluid nodes (NodeKind::Fluid): a widened run's other lanes are not checked.
+  const std::uint8_t* kind;
   CollisionCoefficients<T> c;
 
   // Stream and collide the nodes [begin, end) of one row; returns the row's max |u|^2 and the
@@ -38,7 +41,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
       d[a] = dst[a];
     }
     T* const rho_out = density;
-    const T* const is_fluid = fluid;
+    const std::uint8_t* const node_kind = kind;
     T mu2 = max_u2;
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
@@ -52,7 +55,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
       if constexpr (Widened) {
-        const bool counted = is_fluid[x] != T(0);
+        const bool counted = node_kind[x] == 0;
         mu2 = std::max(mu2, counted ? u2 : T(0));
         nbad += counted & bad_node(rho, u2);
       } else {
@@ -102,7 +105,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
         else
           f[a] = V::load(in[a] + x);
       }
-      const Mask counted = Widened ? nonzero_lanes(V::load(fluid + x)) : all;
+      const Mask counted = Widened ? zero_byte_lanes<T>(kind + x) : all;
       const V rho = collide_lanes<Forced>(f, cv, counted, mu2, nbad);
       // A value for x goes to x + ex: the aligned vector at x takes the last lane of the vector
       // before and the first lanes of this one (ex = 1), or the one at x - w the last lanes of the
@@ -196,7 +199,7 @@ template <typename T> void Lattice<T>::stream_collide() {
       kernel.dst[a] = pop_.data() + slot_offset(a, !swapped_);
     }
     kernel.density = density_.data();
-    kernel.fluid = fluid_flag_.data();
+    kernel.kind = kind_.data();
     kernel.c = make_coefficients<T>(params_);
     run_bulk(kernel, runs_, row_widened_, swapped_, ny_, threads(), parallel, max_u2_, bad_nodes_);
   };

@@ -81,12 +81,17 @@ template <typename T> typename Vec512<T>::Mask sound_lanes(Vec512<T> rho, Vec512
            _mm512_cmp_ps_mask(__m512(u2.v), __m512(huge.v), _CMP_LE_OQ);
 }
 
-// Lanes where v != 0.
-template <typename T> typename Vec512<T>::Mask nonzero_lanes(Vec512<T> v) {
+// Lanes whose byte at p, one per lane, is 0. (The zero-masked widenings: GCC 12's plain ones
+// start from an undefined vector, which -Wuninitialized takes for an uninitialized read.)
+template <typename T> typename Vec512<T>::Mask zero_byte_lanes(const std::uint8_t* p) {
   if constexpr (sizeof(T) == 8)
-    return _mm512_cmp_pd_mask(__m512d(v.v), _mm512_setzero_pd(), _CMP_NEQ_UQ);
+    return _mm512_cmpeq_epi64_mask(
+        _mm512_maskz_cvtepu8_epi64(0xff, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))),
+        _mm512_setzero_si512());
   else
-    return _mm512_cmp_ps_mask(__m512(v.v), _mm512_setzero_ps(), _CMP_NEQ_UQ);
+    return _mm512_cmpeq_epi32_mask(
+        _mm512_maskz_cvtepu8_epi32(0xffff, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p))),
+        _mm512_setzero_si512());
 }
 
 // max(m, u2) lane by lane where sel is set, m elsewhere; a NaN in u2 keeps m, as std::max does.

@@ -225,7 +225,6 @@ private:
   std::vector<std::uint8_t> row_dirty_;
   std::vector<std::int32_t> row_active_;  // fluid nodes in each row's runs
   std::vector<std::uint8_t> row_widened_; // a run of the row covers non-fluid nodes
-  AlignedBuffer<T> fluid_flag_;           // 1 at fluid nodes, 0 elsewhere (rebuild_runs)
   std::int64_t active_nodes_ = 0;
   bool pores_dirty_ = true;  // find the closed pores again before the next step
   bool pores_found_ = false; // closed pores are in use: nodes a disc uncovers may join them
