@@ -1,6 +1,8 @@
 // LBM speed: bulk lid-driven cavity against the machine's ceiling (a bare in-place update of nine
 // arrays over the same memory), moving discs, and a fixed porous packing. One JSON object per line;
-// each figure is the median of several repetitions (the machine is shared and noisy).
+// each rate is the median of several repetitions, and each fraction the median of the ratios of
+// the two rates repetition by repetition, the two kernels alternating (the machine is shared and
+// noisy: a ratio within a pair of runs a second apart moves less than one of two medians).
 #include "hf/lbm/lattice.hpp"
 
 #include <omp.h>
@@ -22,7 +24,7 @@ using Clock = std::chrono::steady_clock;
 
 struct Options {
   bool quick = false;
-  int repetitions = 5;
+  int repetitions = 9;
   std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
   int threads = 0;  // run only this thread count; 1 and 2 when 0
   int size = 0; // cavity: only this lattice size (1024 and 4096 when 0); moving_discs: this size
@@ -35,8 +37,8 @@ double median(std::vector<double> v) {
 }
 
 int steps_for(std::int64_t nodes, bool quick) {
-  // About 2e8 node updates per repetition (2e7 when quick), at least 2 steps.
-  const double target = quick ? 2e7 : 2e8;
+  // About 1e8 node updates per repetition (1e7 when quick), at least 2 steps.
+  const double target = quick ? 1e7 : 1e8;
   return std::max(2, static_cast<int>(target / double(nodes)));
 }
 
@@ -87,13 +89,28 @@ void print(const std::string& fields) {
   std::fflush(stdout);
 }
 
-std::string common(const char* name, const char* prec, int threads, int nx, int ny, double mlups,
-                   double ceiling) {
+// Rates of a kernel and of its reference (the ceiling, or the lattice a scene is measured
+// against), and the median ratio of the two over the pairs of repetitions.
+struct Paired {
+  double mlups, reference, fraction;
+};
+
+// work: million updates per repetition of each; t, t_reference: seconds per repetition.
+Paired paired(double work, const std::vector<double>& t, double work_reference,
+              const std::vector<double>& t_reference) {
+  std::vector<double> ratio;
+  for (std::size_t r = 0; r < t.size(); ++r)
+    ratio.push_back(work / t[r] / (work_reference / t_reference[r]));
+  return {work / median(t), work_reference / median(t_reference), median(ratio)};
+}
+
+std::string common(const char* name, const char* prec, int threads, int nx, int ny,
+                   const Paired& p) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "\"case\": \"%s\", \"precision\": \"%s\", \"threads\": %d, \"nx\": %d, \"ny\": %d, "
                 "\"mlups\": %.1f, \"ceiling_mlups\": %.1f, \"fraction\": %.3f",
-                name, prec, threads, nx, ny, mlups, ceiling, mlups / ceiling);
+                name, prec, threads, nx, ny, p.mlups, p.reference, p.fraction);
   return buf;
 }
 
@@ -106,10 +123,9 @@ LatticeParams bulk_params(int n, int threads) {
   return p;
 }
 
-// Median MLUPS (over the fluid nodes) of a scene and of its reference lattice, their repetitions
+// MLUPS (over the fluid nodes) of a scene and of its reference lattice, their repetitions
 // alternating so both see the same machine load.
-template <typename T>
-std::array<double, 2> paired_mlups(Lattice<T>& scene, Lattice<T>& reference, const Options& o) {
+template <typename T> Paired paired_mlups(Lattice<T>& scene, Lattice<T>& reference, const Options& o) {
   const int steps = steps_for(std::int64_t(scene.nx()) * scene.ny(), o.quick);
   scene.step(2);
   reference.step(2);
@@ -118,8 +134,8 @@ std::array<double, 2> paired_mlups(Lattice<T>& scene, Lattice<T>& reference, con
     t_reference.push_back(seconds([&] { reference.step(steps); }));
     t_scene.push_back(seconds([&] { scene.step(steps); }));
   }
-  return {double(scene.fluid_nodes()) * steps / median(t_scene) * 1e-6,
-          double(reference.fluid_nodes()) * steps / median(t_reference) * 1e-6};
+  return paired(double(scene.fluid_nodes()) * steps * 1e-6, t_scene,
+                double(reference.fluid_nodes()) * steps * 1e-6, t_reference);
 }
 
 template <typename T> Lattice<T> cavity(int n, int threads) {
@@ -148,8 +164,8 @@ template <typename T> void bulk(int n, int threads, const Options& o) {
   char extra[128];
   std::snprintf(extra, sizeof extra, ", \"lattice_mb\": %.1f, \"ceiling_mb\": %.1f",
                 mb * double(n + 2) * (n + 2), mb * double(n) * n);
-  print(common("cavity", precision<T>(), threads, n, n, updates / median(t_lattice),
-               updates / median(t_ceiling)) +
+  print(common("cavity", precision<T>(), threads, n, n,
+               paired(updates, t_lattice, updates, t_ceiling)) +
         extra);
 }
 
@@ -178,8 +194,8 @@ template <typename T> void moving_discs(int threads, const Options& o) {
     placed.push_back({x, y, r});
     lat.add_disc(Disc{x, y, vel(rng), vel(rng), vel(rng) / r, r, false, Motion::Moving});
   }
-  const auto [mlups, bulk_rate] = paired_mlups(lat, bulk_lattice, o);
-  std::string line = common("moving_discs", precision<T>(), threads, n, n, mlups, bulk_rate);
+  std::string line =
+      common("moving_discs", precision<T>(), threads, n, n, paired_mlups(lat, bulk_lattice, o));
   char extra[128];
   std::snprintf(extra, sizeof extra, ", \"discs\": %d, \"fluid_fraction\": %.3f", count,
                 double(lat.fluid_nodes()) / (double(n) * n));
@@ -213,11 +229,11 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
           lat.set_solid(i, j, true);
   }
   const double f = double(lat.fluid_nodes()) / (double(n) * n);
-  const auto [fluid_rate, full_rate] = paired_mlups(lat, full, o);
+  const Paired rates = paired_mlups(lat, full, o);
   // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
-  const double cost = f * full_rate / fluid_rate;
+  const double cost = f / rates.fraction;
   std::string line =
-      common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, fluid_rate, full_rate);
+      common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, rates);
   char extra[160];
   std::snprintf(extra, sizeof extra,
                 ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "
