@@ -11,6 +11,7 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -136,6 +137,18 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
   for (std::size_t l = 0; l < nl; l += 8) {
     const Chunk c = next;
     if (l + 8 < nl) next = fetch(l + 8);
+    // The lines of the chunk after next: in a profile of borehole_small the pass's samples sat
+    // mostly on the population and density gathers. Bench moving_discs, one thread, old and new
+    // binaries at once, one per core: 0.328 to 0.339 of the bulk rate at 400^2 (medians of four
+    // pairs, one of them slower), 0.30 to 0.31 at 1024^2 (two pairs).
+    for (std::size_t i = l + 16; i < std::min(nl, l + 24); ++i) {
+      const Link& link = links[i];
+      const auto xf = static_cast<std::size_t>(link.node);
+      __builtin_prefetch(fa[link.dir] + xf);
+      __builtin_prefetch(fa[opposite[link.dir]] + xf);
+      __builtin_prefetch(fa[link.dir] + static_cast<std::size_t>(link.far));
+      __builtin_prefetch(density + xf);
+    }
     const __mmask8 m = c.m, yu = c.yu;
     const __m512i dir = c.dir;
     const __m512d ox = c.ox, oy = c.oy;
