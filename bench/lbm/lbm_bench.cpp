@@ -125,7 +125,8 @@ LatticeParams bulk_params(int n, int threads) {
 
 // MLUPS (over the fluid nodes) of a scene and of its reference lattice, their repetitions
 // alternating so both see the same machine load.
-template <typename T> Paired paired_mlups(Lattice<T>& scene, Lattice<T>& reference, const Options& o) {
+template <typename T>
+Paired paired_mlups(Lattice<T>& scene, Lattice<T>& reference, const Options& o) {
   const int steps = steps_for(std::int64_t(scene.nx()) * scene.ny(), o.quick);
   scene.step(2);
   reference.step(2);
@@ -232,8 +233,7 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   const Paired rates = paired_mlups(lat, full, o);
   // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
   const double cost = f / rates.fraction;
-  std::string line =
-      common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, rates);
+  std::string line = common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, rates);
   char extra[160];
   std::snprintf(extra, sizeof extra,
                 ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "

@@ -397,7 +397,8 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   }
   // Most steps change no row: then the loop is skipped without opening a parallel region.
   const bool rows_dirty = std::find(row_dirty_.begin(), row_dirty_.end(), 1) != row_dirty_.end();
-#pragma omp parallel for schedule(dynamic, 32) num_threads(threads()) if (lattice_parallel && rows_dirty)
+#pragma omp parallel for schedule(dynamic, 32)                                                     \
+    num_threads(threads()) if (lattice_parallel && rows_dirty)
   for (int j = 0; j < ny_; ++j)
     if (row_dirty_[static_cast<std::size_t>(j)]) {
       rebuild_runs(j);
