@@ -370,11 +370,18 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   const std::size_t nf = c.node.size();
   // Before an odd step the compact slot a of node k is the dense raw slot a of k (each node's
   // own slots after an even step); before an even step it is where build_compact says.
+  // Every compact slot has a dense address of its own. Node by node, so that the dense
+  // addresses go up; in parallel, since the other thread would otherwise wait: a profile of
+  // bench porous_mask on two threads had 2.2 % of its samples in the copy and 5 % in the
+  // runtime's waits, against 17 % in the compact steps; in parallel 212 to 245 MLUPS (old and
+  // new binaries alternating, medians of four runs each).
+  const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
   auto copy = [&](bool in) {
     T* dense = pop_.data();
     T* packed = c.f.data();
-    for (int a = 0; a < q; ++a)
-      for (std::size_t k = 0; k < nf; ++k) {
+#pragma omp parallel for schedule(static) num_threads(threads()) if (parallel)
+    for (std::size_t k = 0; k < nf; ++k)
+      for (int a = 0; a < q; ++a) {
         const std::size_t slot = a * nf + k;
         const std::ptrdiff_t at =
             swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[slot];
@@ -386,7 +393,6 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   };
   copy(true);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
-  const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
   for (int s = 0; s < n; ++s) {
     T mu2 = T(0);
