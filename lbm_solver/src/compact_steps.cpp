@@ -369,10 +369,10 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   Compact& c = compact_;
   const std::size_t nf = c.node.size();
   // Before an odd step the compact slot a of node k is the dense raw slot a of k (each node's
-  // own slots after an even step); before an even step it is where build_compact says.
-  // Every compact slot has a dense address of its own. Node by node, so that the dense
-  // addresses go up; in parallel, since the other thread would otherwise wait: a profile of
-  // bench porous_mask on two threads had 2.2 % of its samples in the copy and 5 % in the
+  // own slots after an even step); before an even step it is where build_compact says. Every
+  // compact slot has a dense address of its own, so the copy goes node by node, for dense
+  // addresses that go up, and in parallel, since the other thread would otherwise wait: a profile
+  // of bench porous_mask on two threads had 2.2 % of its samples in the copy and 5 % in the
   // runtime's waits, against 17 % in the compact steps; in parallel 212 to 245 MLUPS (old and
   // new binaries alternating, medians of four runs each).
   const bool parallel = std::int64_t(nf) >= min_parallel_nodes;

@@ -250,9 +250,9 @@ private:
     std::vector<double> pair;
     std::vector<std::array<double, 4>> drag; // dxx, dxy, dyy, dr
     std::vector<std::int32_t> block_first, in, own, far, link;
+    std::vector<T> arrived, near;
     std::int32_t early = 0;
     int parts = 1;
-    std::vector<T> arrived, near;
   };
   struct Compact {
     std::vector<std::int32_t> node, odd;
