@@ -93,17 +93,15 @@ template <typename T> void Lattice<T>::build_compact() {
   CompactLinks& cl = c.links;
   cl = CompactLinks{};
   const int nd = disc_count();
-  cl.first.assign(static_cast<std::size_t>(nd) + 1, 0);
-  cl.drag.assign(static_cast<std::size_t>(nd), {0.0, 0.0, 0.0, 0.0});
   struct Update {
     std::int32_t key, last, in, own, far, link;
     T arrived, near;
     bool early = false;
   };
   std::vector<Update> updates;
-  for (int k = 0; k < nd; ++k) {
-    auto& drag = cl.drag[static_cast<std::size_t>(k)];
-    for (const Link& link : links_[k]) {
+  for (int k = 0; k < nd; ++k)
+    for (std::size_t l = 0; l < links_[k].size(); ++l) {
+      const Link& link = links_[k][l];
       const int a = link.dir, b = opposite[a];
       const auto xf = id[static_cast<std::size_t>(link.node)];
       const auto xff = link.interpolated ? id[static_cast<std::size_t>(link.far)] : xf;
@@ -115,23 +113,10 @@ template <typename T> void Lattice<T>::build_compact() {
       const auto own = yu ? static_cast<std::int32_t>(a * nf + std::size_t(xf)) : in;
       const auto far = yu ? static_cast<std::int32_t>(b * nf + std::size_t(xff)) : in;
       updates.push_back({std::min(xf, xff), std::max(xf, xff), in, own, far,
-                         static_cast<std::int32_t>(cl.dir.size()), yu ? lw.arrived : T(1),
-                         yu ? lw.in : T(0)});
-      cl.dir.push_back(static_cast<std::uint8_t>(a));
-      const T rx = T(link.ox + link.delta * ex[a]), ry = T(link.oy + link.delta * ey[a]);
-      cl.rx.push_back(rx);
-      cl.ry.push_back(ry);
-      // The drag of apply_disc_links, the same for every step.
-      const double cw = double(lw.wall) * 6.0 * w[a] * params_.rho0;
-      const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
-      drag[0] += cw * ex[a] * ex[a];
-      drag[1] += cw * ex[a] * ey[a];
-      drag[2] += cw * ey[a] * ey[a];
-      drag[3] += cw * rxe * rxe;
+                         rest_.first[static_cast<std::size_t>(k)] + static_cast<std::int32_t>(l),
+                         yu ? lw.arrived : T(1), yu ? lw.in : T(0)});
     }
-    cl.first[static_cast<std::size_t>(k) + 1] = static_cast<std::int32_t>(cl.dir.size());
-  }
-  cl.pair.assign(cl.dir.size(), 0.0);
+  cl.pair.assign(updates.size(), 0.0);
   // The sweep goes in one part per thread. A link whose second node lies in a later part than
   // its first runs before the sweep (early); the others in the order of their first node.
   const std::size_t blocks = (nf + compact_block - 1) / compact_block;
@@ -164,33 +149,6 @@ template <typename T> void Lattice<T>::build_compact() {
   c.valid = true;
 }
 
-template <typename T> void Lattice<T>::compact_disc_forces() {
-  using namespace d2q9;
-  const CompactLinks& cl = compact_.links;
-  const double rho0 = params_.rho0;
-  const int nd = disc_count();
-#pragma omp parallel for schedule(static) num_threads(threads()) if (nd >= min_parallel_discs)
-  for (int k = 0; k < nd; ++k) {
-    const std::int32_t begin = cl.first[static_cast<std::size_t>(k)];
-    const std::int32_t end = cl.first[static_cast<std::size_t>(k) + 1];
-    if (begin == end) continue;
-    pfelt_[k] = 1;
-    double force_x = 0.0, force_y = 0.0, torque = 0.0;
-    for (std::int32_t l = begin; l < end; ++l) {
-      const auto at = static_cast<std::size_t>(l);
-      const int a = cl.dir[at];
-      // The momentum exchange of apply_disc_links with the wall at rest.
-      const double gauge = cl.pair[at] - 2.0 * w[a] * rho0;
-      const double lfx = double(ex[a]) * gauge, lfy = double(ey[a]) * gauge;
-      force_x += lfx;
-      force_y += lfy;
-      torque += double(cl.rx[at]) * lfy - double(cl.ry[at]) * lfx;
-    }
-    const auto& drag = cl.drag[static_cast<std::size_t>(k)];
-    add_link_sums(k, {force_x, force_y, torque, drag[0], drag[1], drag[2], drag[3]});
-  }
-}
-
 namespace {
 
 // Links ahead whose slots are fetched (bench porous, one thread, five alternating runs: 2.55 f
@@ -198,7 +156,7 @@ namespace {
 constexpr std::size_t link_prefetch = 32;
 
 // Disc link updates [u0, u1) of CompactLinks `cl`: Yu et al.'s value written over the bounced-back
-// one, and f_in + f_out kept for the forces.
+// one, and f_in + f_out added to the update's sum.
 template <bool Odd, typename Links, typename T>
 void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_t u1) {
   for (std::int32_t u = u0; u < u1; ++u) {
@@ -218,7 +176,7 @@ void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_
     const LinkWeights<T> lw{cl.arrived[at], cl.near[at], cl.near[at], T(0)};
     const T f_out = link_out(lw, f_arrived, f_in, f_away, T(0));
     g[in] = f_out;
-    pair[static_cast<std::size_t>(cl.link[at])] = double(f_in) + double(f_out);
+    pair[at] += double(f_in) + double(f_out);
   }
 }
 
@@ -392,6 +350,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       }
   };
   copy(true);
+  std::fill(c.links.pair.begin(), c.links.pair.end(), 0.0);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
   for (int s = 0; s < n; ++s) {
@@ -411,7 +370,6 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       run(CompactKernel<false, true, T>{});
     else
       run(CompactKernel<false, false, T>{});
-    if (!c.links.in.empty()) compact_disc_forces();
     max_u2_ = double(mu2);
     swapped_ = !swapped_;
     ++step_;
@@ -422,6 +380,14 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   }
   copy(false);
   density_valid_ = false;
+  // The sums by link, for the forces of the call as the dense passes give them.
+  CompactLinks& cl = c.links;
+  for (std::size_t u = 0; u < cl.pair.size(); ++u)
+    rest_.pair[static_cast<std::size_t>(cl.link[u])] = cl.pair[u];
+  for (int k = 0; k < disc_count(); ++k)
+    if (!links_[k].empty()) rest_.steps[static_cast<std::size_t>(k)] = n;
+  rest_.pending = true;
+  flush_rest_sums();
 }
 
 template bool Lattice<float>::compact_eligible() const;
@@ -430,7 +396,5 @@ template void Lattice<float>::build_compact();
 template void Lattice<double>::build_compact();
 template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
-template void Lattice<float>::compact_disc_forces();
-template void Lattice<double>::compact_disc_forces();
 
 } // namespace hf::lbm

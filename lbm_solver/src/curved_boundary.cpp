@@ -6,6 +6,7 @@
 #include "link_geometry.hpp"
 #include "moved_disc_links.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hf::lbm {
@@ -32,11 +33,14 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     const double r = pr_[k];
     const bool inverse = pinverse_[k];
     const bool moved = sx != 0.0 || sy != 0.0;
+    if (!moved && pvx_[k] == 0.0 && pvy_[k] == 0.0 && pomega_[k] == 0.0) {
+      rest_disc_links(k, fa);
+      continue;
+    }
     const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
 #if defined(__AVX512F__)
-    // A disc in motion: eight links at a time in vector lanes. A disc at rest keeps to the loop
-    // below, whose sums compact steps repeat bit for bit.
-    if (density_valid_ && (moved || vx != T(0) || vy != T(0) || om != T(0))) {
+    // A disc in motion: eight links at a time in vector lanes.
+    if (density_valid_) {
       const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
       add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0));
       continue;
@@ -109,6 +113,94 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     }
     add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
   }
+  rest_.pending = rest_.pending || std::any_of(rest_.steps.begin(), rest_.steps.end(),
+                                               [](std::int32_t s) { return s > 0; });
+}
+
+// A disc at rest where its links were built: apply_disc_links with no wall term, the wall point
+// and weights those of the build, and f_in + f_out added to the link's sum (RestSums). Compact
+// steps do the same, bit for bit.
+template <typename T> void Lattice<T>::rest_disc_links(int k, T* const (&fa)[d2q9::q]) {
+  using namespace d2q9;
+  const std::vector<Link>& links = links_[k];
+  double* pair = rest_.pair.data() + rest_.first[static_cast<std::size_t>(k)];
+  const std::size_t nl = links.size();
+  for (std::size_t l = 0; l < nl; ++l) {
+    if (l + prefetch_distance < nl) {
+      const Link& next = links[l + prefetch_distance];
+      const auto xn = static_cast<std::size_t>(next.node);
+      __builtin_prefetch(fa[next.dir] + xn);
+      __builtin_prefetch(fa[opposite[next.dir]] + xn);
+      __builtin_prefetch(fa[next.dir] + static_cast<std::size_t>(next.far));
+      __builtin_prefetch(fa[opposite[next.dir]] + static_cast<std::size_t>(next.target), 1);
+    }
+    const Link& link = links[l];
+    const auto xf = static_cast<std::size_t>(link.node);
+    const int a = link.dir;
+    const T f_in = fa[a][xf];
+    const T f_out =
+        link_out(link_weights<T>(link.interpolated, link.delta),
+                 fa[a][static_cast<std::size_t>(link.far)], f_in, fa[opposite[a]][xf], T(0));
+    fa[opposite[a]][static_cast<std::size_t>(link.target)] = f_out;
+    pair[l] += double(f_in) + double(f_out);
+  }
+  ++rest_.steps[static_cast<std::size_t>(k)];
+}
+
+// The sums of the discs at rest into their force, torque and drag: the momentum exchange of
+// apply_disc_links with the wall at rest, e_a (f_in + f_out - 2 w_a rho0) a link and step, and
+// its drag terms, the same every step.
+template <typename T> void Lattice<T>::flush_rest_sums() {
+  using namespace d2q9;
+  if (!rest_.pending) return;
+  const double rho0 = params_.rho0;
+  const int nd = disc_count();
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
+  for (int k = 0; k < nd; ++k) {
+    const auto steps = double(rest_.steps[static_cast<std::size_t>(k)]);
+    if (steps == 0.0) continue;
+    rest_.steps[static_cast<std::size_t>(k)] = 0;
+    double* pair = rest_.pair.data() + rest_.first[static_cast<std::size_t>(k)];
+    const std::vector<Link>& links = links_[k];
+    if (!links.empty()) pfelt_[k] = 1;
+    LinkSums s;
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      const Link& link = links[l];
+      const int a = link.dir;
+      const double gauge = pair[l] - steps * 2.0 * w[a] * rho0;
+      pair[l] = 0.0;
+      const double lfx = double(ex[a]) * gauge, lfy = double(ey[a]) * gauge;
+      const double rx = double(T(link.ox + link.delta * ex[a]));
+      const double ry = double(T(link.oy + link.delta * ey[a]));
+      s.fx += lfx;
+      s.fy += lfy;
+      s.torque += rx * lfy - ry * lfx;
+      const double c =
+          double(link_weights<T>(link.interpolated, link.delta).wall) * 6.0 * w[a] * rho0;
+      const double rxe = rx * ey[a] - ry * ex[a];
+      s.dxx += c * ex[a] * ex[a];
+      s.dxy += c * ex[a] * ey[a];
+      s.dyy += c * ey[a] * ey[a];
+      s.dr += c * rxe * rxe;
+    }
+    s.dxx *= steps;
+    s.dxy *= steps;
+    s.dyy *= steps;
+    s.dr *= steps;
+    add_link_sums(k, s);
+  }
+  rest_.pending = false;
+}
+
+// RestSums' place of every disc's links, after links were built; all sums are zero then.
+template <typename T> void Lattice<T>::index_rest_sums() {
+  const int nd = disc_count();
+  rest_.first.assign(static_cast<std::size_t>(nd) + 1, 0);
+  for (int k = 0; k < nd; ++k)
+    rest_.first[static_cast<std::size_t>(k) + 1] =
+        rest_.first[static_cast<std::size_t>(k)] + static_cast<std::int32_t>(links_[k].size());
+  rest_.steps.assign(static_cast<std::size_t>(nd), 0);
+  rest_.pair.assign(static_cast<std::size_t>(rest_.first.back()), 0.0);
 }
 
 template <typename T> void Lattice<T>::apply_mask_links() {
@@ -128,6 +220,12 @@ template <typename T> void Lattice<T>::apply_mask_links() {
 
 template void Lattice<float>::apply_disc_links();
 template void Lattice<double>::apply_disc_links();
+template void Lattice<float>::rest_disc_links(int, float* const (&)[d2q9::q]);
+template void Lattice<double>::rest_disc_links(int, double* const (&)[d2q9::q]);
+template void Lattice<float>::flush_rest_sums();
+template void Lattice<double>::flush_rest_sums();
+template void Lattice<float>::index_rest_sums();
+template void Lattice<double>::index_rest_sums();
 template void Lattice<float>::apply_mask_links();
 template void Lattice<double>::apply_mask_links();
 

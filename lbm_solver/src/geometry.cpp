@@ -388,12 +388,17 @@ template <typename T> void Lattice<T>::refresh_geometry() {
   }
   const int nd = disc_count();
   const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
-  // Compact steps hold the links in their own addresses.
-  if (std::find(pdirty_.begin(), pdirty_.end(), 1) != pdirty_.end()) compact_.valid = false;
+  const bool links_dirty = std::find(pdirty_.begin(), pdirty_.end(), 1) != pdirty_.end();
+  if (links_dirty) {
+    // Compact steps hold the links in their own addresses, the sums of discs at rest by link.
+    compact_.valid = false;
+    flush_rest_sums();
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
-  for (int k = 0; k < nd; ++k) {
-    if (pdirty_[k]) build_links(k);
-    pdirty_[k] = 0;
+    for (int k = 0; k < nd; ++k) {
+      if (pdirty_[k]) build_links(k);
+      pdirty_[k] = 0;
+    }
+    index_rest_sums();
   }
   // Most steps change no row: then the loop is skipped without opening a parallel region.
   const bool rows_dirty = std::find(row_dirty_.begin(), row_dirty_.end(), 1) != row_dirty_.end();

@@ -261,6 +261,7 @@ template <typename T> void Lattice<T>::step(int n) {
     ++force_steps_;
     check_health();
   }
+  flush_rest_sums();
 }
 
 template <typename T> std::array<double, 2> Lattice<T>::force(int k) const {

@@ -189,6 +189,9 @@ private:
   }
   void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
   void apply_disc_links();                                 // curved_boundary.cpp
+  void rest_disc_links(int k, T* const (&fa)[d2q9::q]);    // curved_boundary.cpp
+  void flush_rest_sums();                                  // curved_boundary.cpp
+  void index_rest_sums();                                  // curved_boundary.cpp
   void apply_mask_links();                                 // curved_boundary.cpp
   void apply_periodic();                                   // side_boundaries.cpp
   void apply_side(Side side);                              // side_boundaries.cpp
@@ -196,7 +199,6 @@ private:
   bool compact_eligible() const;                           // compact_steps.cpp
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
-  void compact_disc_forces();                              // compact_steps.cpp
   void add_link_sums(int k, const LinkSums& s) {
     fx_sum_[k] += s.fx;
     fy_sum_[k] += s.fy;
@@ -236,21 +238,16 @@ private:
   bool mask_dirty_ = true;
   // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
   // padded indices, the slots odd steps read, the dense addresses before an even step, and the
-  // populations, nine arrays of node.size(). The links of discs at rest: for the forces, by disc
-  // (first[k] to first[k + 1]) in the dense link pass's order, their directions, cut points from
-  // the centre and f_in + f_out of the last step, and each disc's drag terms of one step; for the
-  // updates, those that run before the sweep first (early of them), then the others in the order
-  // of the sweep (block_first per block of nodes; parts, the sweep's parts, one per thread): the
-  // compact slot of f_in, where f_out goes too, the slots of xf's value away from the wall and of
-  // x_ff's towards it (which is which flips with the phase), its link, and Yu et al.'s weights.
+  // populations, nine arrays of node.size(). The links of discs at rest, as updates: those that
+  // run before the sweep first (early of them), then the others in the order of the sweep
+  // (block_first per block of nodes; parts, the sweep's parts, one per thread): the compact slot
+  // of f_in, where f_out goes too, the slots of xf's value away from the wall and of x_ff's
+  // towards it (which is which flips with the phase), Yu et al.'s weights, f_in + f_out summed
+  // over the steps of the call, and the link's place in RestSums::pair.
   struct CompactLinks {
-    std::vector<std::int32_t> first;
-    std::vector<std::uint8_t> dir;
-    std::vector<T> rx, ry;
-    std::vector<double> pair;
-    std::vector<std::array<double, 4>> drag; // dxx, dxy, dyy, dr
     std::vector<std::int32_t> block_first, in, own, far, link;
     std::vector<T> arrived, near;
+    std::vector<double> pair;
     std::int32_t early = 0;
     int parts = 1;
   };
@@ -279,6 +276,17 @@ private:
   std::vector<std::array<double, 2>> pore_shift_;
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
+  // A disc at rest where its links were built: its momentum exchange is linear in f_in + f_out of
+  // each link, so the link passes add those up over the steps (steps[k] of them) and
+  // flush_rest_sums turns them into the force, torque and drag once, at the end of a call or
+  // before links change. pair holds every disc's links, disc k's from first[k], in links_[k]'s
+  // order. Summed every step instead, a forces pass took a fifth of the compact steps of a packing.
+  struct RestSums {
+    std::vector<std::int32_t> first, steps;
+    std::vector<double> pair;
+    bool pending = false;
+  };
+  RestSums rest_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
   std::vector<std::int32_t> changed_; // nodes that changed side in the current geometry update
   static constexpr int bin_size = 16; // coarse grid of disc bounding boxes, for overlaps
