@@ -147,6 +147,7 @@ template <typename T> void Lattice<T>::build_compact() {
   for (std::size_t b = 0; b < blocks; ++b) cl.block_first[b + 1] += cl.block_first[b];
   c.f = AlignedBuffer<T>(q * nf);
   c.valid = true;
+  c.current = false;
 }
 
 namespace {
@@ -349,7 +350,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
           dense[at] = packed[slot];
       }
   };
-  copy(true);
+  if (!c.current) copy(true);
   std::fill(c.links.pair.begin(), c.links.pair.end(), 0.0);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
@@ -379,6 +380,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
     check_health();
   }
   copy(false);
+  c.current = true;
   density_valid_ = false;
   // The sums by link, for the forces of the call as the dense passes give them.
   CompactLinks& cl = c.links;

@@ -142,6 +142,26 @@ TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
   }
 }
 
+TEST(CompactSteps, AWriteBetweenCallsReachesTheNextCall) {
+  // Compact steps keep their copy of the populations from one call to the next while nothing
+  // writes to the lattice; a node set between calls must be stepped from its new value.
+  // A solid mask: setting a node keeps the compact lists (with discs, looking for closed pores
+  // rebuilds their links, and the lists with them).
+  Lattice<double> compact = porous<double>(true, false);
+  Lattice<double> dense = porous<double>(false, false);
+  compact.step(3);
+  dense.step(3);
+  int set = 0;
+  for (int i = 0; i < dense.nx() && set < 5; ++i)
+    if (dense.kind(i, 40) == NodeKind::Fluid) {
+      compact.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
+      dense.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
+      ++set;
+    }
+  ASSERT_EQ(set, 5);
+  expect_same(compact, dense);
+}
+
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {
   // A disc with a velocity has a wall term and changes nodes: the geometry is not fixed.
   Lattice<double> lat = packing<double>(true, false);

@@ -135,7 +135,11 @@ private:
   int column(std::size_t node) const { return static_cast<int>(node % stride_) - lead_; }
   int row(std::size_t node) const { return static_cast<int>(node / stride_) - 1; }
   // Post-collision populations of direction a, indexed by node, whichever AA phase the array is in.
-  T* f(int a) { return pop_.data() + slot_offset(a, swapped_); }
+  // Whoever may write them makes compact steps copy them in again.
+  T* f(int a) {
+    compact_.current = false;
+    return pop_.data() + slot_offset(a, swapped_);
+  }
   const T* f(int a) const { return pop_.data() + slot_offset(a, swapped_); }
   // AA pattern (Bailey et al. 2009), one array updated in place. After an even step the value for
   // (a, x) sits at the node itself in the opposite direction's slot; after an odd step it has
@@ -257,6 +261,10 @@ private:
     AlignedBuffer<T> f;
     CompactLinks links;
     bool valid = false;
+    // f holds what the dense array does: nothing wrote to it since compact steps copied f out
+    // (copying in costs about as much as two compact steps of a packing at f = 0.2, since it
+    // touches every line of the dense array with a fluid node on it).
+    bool current = false;
   };
   Compact compact_;
   bool stepped_compact_ = false;
