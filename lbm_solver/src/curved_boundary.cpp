@@ -192,15 +192,17 @@ template <typename T> void Lattice<T>::flush_rest_sums() {
   rest_.pending = false;
 }
 
-// RestSums' place of every disc's links, after links were built; all sums are zero then.
+// RestSums' place of every disc's links, after links were built. The sums were flushed before,
+// which left every one of them zero: the arrays only grow (a full refill every time links change
+// would clear a megabyte a step among 3000 moving discs).
 template <typename T> void Lattice<T>::index_rest_sums() {
   const int nd = disc_count();
   rest_.first.assign(static_cast<std::size_t>(nd) + 1, 0);
   for (int k = 0; k < nd; ++k)
     rest_.first[static_cast<std::size_t>(k) + 1] =
         rest_.first[static_cast<std::size_t>(k)] + static_cast<std::int32_t>(links_[k].size());
-  rest_.steps.assign(static_cast<std::size_t>(nd), 0);
-  rest_.pair.assign(static_cast<std::size_t>(rest_.first.back()), 0.0);
+  rest_.steps.resize(static_cast<std::size_t>(nd), 0);
+  rest_.pair.resize(static_cast<std::size_t>(rest_.first.back()), 0.0);
 }
 
 template <typename T> void Lattice<T>::apply_mask_links() {
