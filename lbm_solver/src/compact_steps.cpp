@@ -76,7 +76,7 @@ template <typename T> void Lattice<T>::build_compact() {
       const std::size_t y = wrapped(i - ex[a], j - ey[a]);
       const std::int32_t up = id[y];
       const std::ptrdiff_t shift = ex[a] + ey[a] * stride;
-      c.odd[k * (q - 1) + (a - 1)] = static_cast<std::int32_t>(
+      c.odd[(a - 1) * nf + k] = static_cast<std::int32_t>(
           up >= 0 ? opposite[a] * nf + static_cast<std::size_t>(up) : a * nf + k);
       c.even[a * nf + k] =
           up >= 0 ? a * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(y) + shift
@@ -245,54 +245,57 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
     bad += nbad;
   }
 
-  // Odd steps, nodes [k0, k1): the slots of each node from the table into a buffer in L1, the
-  // collision there in whole vectors as the dense odd pass does it (so that both round alike),
-  // and the values back, by scalar loads and stores: vector gathers and scatters cost more (bench
-  // porous_mask, one thread, alternating runs: 1.69 ms an odd step against 1.88 with gathers).
-  // Kept scalar and out of line: the compiler would turn this loop into gathers, also once
-  // inlined into the flattened odd_block.
+  // Odd steps without AVX-512: the slots of nodes [k0, k0 + m) from the table into a buffer in
+  // L1, by scalar loads, kept scalar and out of line (the compiler would turn this loop into
+  // gathers, which cost more on the AMD EPYC: 1.88 ms an odd step against 1.69, bench
+  // porous_mask, one thread, alternating runs).
   __attribute__((optimize("no-tree-vectorize"), noinline)) static void
-  load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t k0, std::ptrdiff_t m,
-             T (&buf)[d2q9::q][block]) {
+  load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t n, std::ptrdiff_t k0,
+             std::ptrdiff_t m, T (&buf)[d2q9::q][block]) {
     for (std::ptrdiff_t l = 0; l < m; ++l) {
-      const std::int32_t* slot = table + (k0 + l) * (d2q9::q - 1);
       buf[0][l] = g[k0 + l];
 #pragma GCC unroll 8
-      for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[slot[a - 1]];
+      for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[table[(a - 1) * n + k0 + l]];
     }
   }
-  // Flattened: left to itself the compiler calls the forced collision once per vector (bench
-  // porous_mask, one thread, old and new binaries run at once, one per core, four pairs: 121
-  // against 110 MLUPS, medians).
+  // Odd steps, nodes [k0, k1): each node's slots through the table (direction by direction, so
+  // that one vector of indices serves one lane per node), the collision in whole vectors as the
+  // dense odd pass does it (so that both round alike), the values back the same way. With
+  // AVX-512 by gathers and scatters, which on the Intel Xeon beat scalar loads and stores
+  // through a buffer in L1 (bench porous_mask, one thread, old and new binaries at once, one per
+  // core, four pairs: 142 against 118 MLUPS, medians). Flattened: left to itself the compiler
+  // calls the forced collision once per vector (121 against 110 MLUPS, the same way).
   [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
                                   std::int64_t& bad) const {
     using namespace d2q9;
-    alignas(64) T buf[q][block];
     T* const g = f;
     const std::int32_t* const table = odd;
     const std::ptrdiff_t m = k1 - k0;
-    load_slots(g, table, k0, m, buf);
+    const auto n = static_cast<std::ptrdiff_t>(nf);
 #if defined(__AVX512F__)
-    // In whole vectors, as the dense pass's odd steps are, so that both round alike.
     using V = Vec512<T>;
     using Mask = typename V::Mask;
     constexpr std::ptrdiff_t width = V::lanes;
-    for (std::ptrdiff_t l = m; l < (m + width - 1) / width * width; ++l)
-      for (int a = 0; a < q; ++a) buf[a][l] = T(w[a]); // a fluid at rest past the last node
     const CollisionCoefficients<V> cv = broadcast(c);
     V mu2v(max_u2);
     std::int64_t nbad = 0;
     for (std::ptrdiff_t l = 0; l < m; l += width) {
+      const std::ptrdiff_t k = k0 + l;
+      const Mask live = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
       V fx[q];
-#pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) fx[a] = V::load(buf[a] + l);
-      const Mask counted = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
-      collide_lanes<Forced>(fx, cv, counted, mu2v, nbad);
-#pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) fx[a].store(buf[a] + l);
+      // A fluid at rest in the lanes past the last node. No two lanes write the same slot.
+      fx[0] = V::load(g + k, live, V(w[0]));
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) fx[a] = gather_lanes(V(w[a]), live, table + (a - 1) * n + k, g);
+      collide_lanes<Forced>(fx, cv, live, mu2v, nbad);
+      fx[0].store(g + k, live);
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) scatter_lanes(g, live, table + (opposite[a] - 1) * n + k, fx[a]);
     }
     const T mu2 = max_lane(mu2v);
 #else
+    alignas(64) T buf[q][block];
+    load_slots(g, table, n, k0, m, buf);
     T mu2 = max_u2;
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
@@ -307,14 +310,13 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
       mu2 = std::max(mu2, u2);
       nbad += bad_node(rho, u2);
     }
-#endif
     // Each value leaves through the slot its opposite came in by (in place, AA pattern).
     for (std::ptrdiff_t l = 0; l < m; ++l) {
-      const std::int32_t* slot = table + (k0 + l) * (q - 1);
       g[k0 + l] = buf[0][l];
 #pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) g[slot[opposite[a] - 1]] = buf[a][l];
+      for (int a = 1; a < q; ++a) g[table[(opposite[a] - 1) * n + k0 + l]] = buf[a][l];
     }
+#endif
     max_u2 = mu2;
     bad += nbad;
   }

@@ -37,6 +37,13 @@ template <typename T> struct Vec512 {
 
   static Vec512 load(const T* p) { return *reinterpret_cast<const Raw*>(p); } // p aligned
   void store(T* p) const { *reinterpret_cast<Raw*>(p) = v; }
+  // The lanes set in m from p, the others from src; p is read only where m is set.
+  static Vec512 load(const T* p, Mask m, Vec512 src) {
+    if constexpr (sizeof(T) == 8)
+      return Raw(_mm512_mask_loadu_pd(__m512d(src.v), m, p));
+    else
+      return Raw(_mm512_mask_loadu_ps(__m512(src.v), m, p));
+  }
   // Store the lanes set in m only, at p aligned.
   void store(T* p, Mask m) const {
     if constexpr (sizeof(T) == 8)
@@ -55,6 +62,28 @@ template <typename T> struct Vec512 {
     return *this;
   }
 };
+
+// base[idx[i]] in the lanes i set in m, src's lanes elsewhere; idx holds one 32-bit index a lane,
+// read only where m is set.
+template <typename T>
+Vec512<T> gather_lanes(Vec512<T> src, typename Vec512<T>::Mask m, const std::int32_t* idx,
+                       const T* base) {
+  using Raw = typename Vec512<T>::Raw;
+  if constexpr (sizeof(T) == 8)
+    return Raw(
+        _mm512_mask_i32gather_pd(__m512d(src.v), m, _mm256_maskz_loadu_epi32(m, idx), base, 8));
+  else
+    return Raw(
+        _mm512_mask_i32gather_ps(__m512(src.v), m, _mm512_maskz_loadu_epi32(m, idx), base, 4));
+}
+// base[idx[i]] = v's lane i for the lanes set in m (no two of them the same index).
+template <typename T>
+void scatter_lanes(T* base, typename Vec512<T>::Mask m, const std::int32_t* idx, Vec512<T> v) {
+  if constexpr (sizeof(T) == 8)
+    _mm512_mask_i32scatter_pd(base, m, _mm256_maskz_loadu_epi32(m, idx), __m512d(v.v), 8);
+  else
+    _mm512_mask_i32scatter_ps(base, m, _mm512_maskz_loadu_epi32(m, idx), __m512(v.v), 4);
+}
 
 // The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
 // hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.

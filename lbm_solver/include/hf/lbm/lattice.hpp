@@ -241,13 +241,13 @@ private:
   std::vector<std::vector<PoreFace>> pore_faces_;     // per disc
   bool mask_dirty_ = true;
   // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
-  // padded indices, the slots odd steps read, the dense addresses before an even step, and the
-  // populations, nine arrays of node.size(). The links of discs at rest, as updates: those that
-  // run before the sweep first (early of them), then the others in the order of the sweep
-  // (block_first per block of nodes; parts, the sweep's parts, one per thread): the compact slot
-  // of f_in, where f_out goes too, the slots of xf's value away from the wall and of x_ff's
-  // towards it (which is which flips with the phase), Yu et al.'s weights, f_in + f_out summed
-  // over the steps of the call, and the link's place in RestSums::pair.
+  // padded indices, the slots odd steps read (direction by direction), the dense addresses before
+  // an even step, and the populations, nine arrays of node.size(). The links of discs at rest, as
+  // updates: those that run before the sweep first (early of them), then the others in the order of
+  // the sweep (block_first per block of nodes; parts, the sweep's parts, one per thread): the
+  // compact slot of f_in, where f_out goes too, the slots of xf's value away from the wall and of
+  // x_ff's towards it (which is which flips with the phase), Yu et al.'s weights, f_in + f_out
+  // summed over the steps of the call, and the link's place in RestSums::pair.
   struct CompactLinks {
     std::vector<std::int32_t> block_first, in, own, far, link;
     std::vector<T> arrived, near;
