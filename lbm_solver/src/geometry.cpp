@@ -346,13 +346,19 @@ template <typename T> void Lattice<T>::build_mask_links() {
 
 template <typename T> void Lattice<T>::rebuild_runs(int j) {
   // The bulk pass goes over whole aligned vectors: a run of fluid is widened to vector bounds over
-  // the non-fluid nodes beside it, and runs that then meet are joined. Vectors cost less than the
-  // scalar ends they replace, which dominate the short runs of a packing. A widened node computes
+  // the non-fluid nodes beside it, and runs that then come within four vectors of each other are
+  // joined. Vectors cost less than the scalar ends they replace, which dominate the short runs of
+  // a packing, and a few vectors over a disc's chord less than a run's start and end (bench
+  // moving_discs, one thread, against joining only runs that meet, old and new binaries at once,
+  // two pairs each: 59.6 to 63.5 MLUPS; gaps of two or eight vectors 5 and 4 % faster, whole rows
+  // 7 %, which would also compute every solid node of a scene with little fluid; borehole_small
+  // the same, 7.4 and 7.3 s of LBM compute, 421 broken bonds). A widened node computes
   // nonsense in slots no fluid node reads: in the AA pattern each node has nine slots of its own
   // in a step, and whatever a fluid node pulls from a non-fluid neighbour is written afresh
   // before every pass (links, side boundaries, periodic copies). A closed pore's populations are
   // not kept either: it opens at its own density (open_node).
   constexpr int width = lead_; // one cache line of T, the length of a vector
+  constexpr int join = 4 * width;
   std::vector<Run>& runs = runs_[static_cast<std::size_t>(j)];
   runs.clear();
   const std::size_t row = index(0, j);
@@ -371,7 +377,7 @@ template <typename T> void Lattice<T>::rebuild_runs(int j) {
     const std::int32_t vb = b - (b - first) % width;
     const std::int32_t ve = std::min(last, e + (width - (e - first) % width) % width);
     widened = widened || vb != b || ve != e;
-    if (!runs.empty() && runs.back().end >= vb)
+    if (!runs.empty() && runs.back().end + join >= vb)
       runs.back().end = ve;
     else
       runs.push_back(Run{vb, ve});
