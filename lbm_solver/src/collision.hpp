@@ -21,6 +21,25 @@ template <typename T> CollisionCoefficients<T> make_coefficients(const LatticePa
   return {T(1.0 / tau_plus), T(1.0 / tau_minus), T(p.body_force[0]), T(p.body_force[1])};
 }
 
+// The collision a kernel is compiled for: with Guo forcing or without, BGK (one rate, each
+// direction relaxed to its own equilibrium, about a quarter fewer operations) or TRT.
+template <bool Forced, bool Bgk> struct Model {
+  static constexpr bool forced = Forced;
+  static constexpr bool bgk = Bgk;
+};
+
+// run(Model<forced, bgk>{}), the flags made constants.
+template <typename Run> void with_model(bool forced, bool bgk, Run&& run) {
+  if (forced && bgk)
+    run(Model<true, true>{});
+  else if (forced)
+    run(Model<true, false>{});
+  else if (bgk)
+    run(Model<false, true>{});
+  else
+    run(Model<false, false>{});
+}
+
 // e . v for a direction with integer components, written so a zero component costs nothing
 // (0 * x cannot be folded away under IEEE rules).
 template <int EX, int EY, typename T> constexpr T dot(T x, T y) {
@@ -31,16 +50,32 @@ template <int EX, int EY, typename T> constexpr T dot(T x, T y) {
 }
 
 // Relax the pair of opposite directions (A, B = opposite of A) with velocity (EX, EY) for A.
-template <int A, int B, int EX, int EY, bool Forced, typename T>
+template <int A, int B, int EX, int EY, typename M, typename T>
 inline void relax_pair(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T wr, T base, T ux, T uy,
                        T uf) {
+  constexpr double wa = d2q9::w[A];
   const T eu = dot<EX, EY>(ux, uy);
+  if constexpr (M::bgk) {
+    // f_eq = w rho (1 + 3 e.u + 4.5 (e.u)^2 - 1.5 u^2), and e_B = -e_A.
+    T d_a = c.omega_plus * (wr * (base + eu * (T(3) + T(4.5) * eu)) - f[A]);
+    T d_b = c.omega_plus * (wr * (base - eu * (T(3) - T(4.5) * eu)) - f[B]);
+    if constexpr (M::forced) {
+      // Guo et al. 2002: (1 - omega / 2) w (3 (e - u).F + 9 (e.u)(e.F)).
+      const T ef = dot<EX, EY>(c.fx, c.fy);
+      const T k = (T(1) - T(0.5) * c.omega_plus) * T(wa);
+      const T common = T(9) * eu * ef - T(3) * uf;
+      d_a += k * (common + T(3) * ef);
+      d_b += k * (common - T(3) * ef);
+    }
+    f[A] += d_a;
+    f[B] += d_b;
+    return;
+  }
   const T feq_sym = wr * (base + T(4.5) * eu * eu);
   const T feq_anti = T(3) * wr * eu;
   T d_sym = c.omega_plus * (feq_sym - T(0.5) * (f[A] + f[B]));
   T d_anti = c.omega_minus * (feq_anti - T(0.5) * (f[A] - f[B]));
-  if constexpr (Forced) {
-    constexpr double wa = d2q9::w[A];
+  if constexpr (M::forced) {
     const T ef = dot<EX, EY>(c.fx, c.fy);
     d_sym += (T(1) - T(0.5) * c.omega_plus) * T(wa) * (T(9) * eu * ef - T(3) * uf);
     d_anti += (T(1) - T(0.5) * c.omega_minus) * T(3 * wa) * ef;
@@ -57,17 +92,17 @@ template <typename T> inline bool bad_node(T rho, T u2) {
   return !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
 }
 
-// Relax f (pre-collision, in place) towards equilibrium. BGK is the TRT case omega- = omega+,
-// so both share this code; returns rho and |u|^2 for the health check. The velocity includes half
-// the force (Guo, Zheng & Shi 2002, Eq. 13); the source term is split into its symmetric and
-// antisymmetric parts, each relaxed with its own rate.
-template <bool Forced, typename T>
+// Relax f (pre-collision, in place) towards equilibrium; returns rho and |u|^2 for the health
+// check. The velocity includes half the force (Guo, Zheng & Shi 2002, Eq. 13). TRT splits each
+// pair of directions and the source term into symmetric and antisymmetric parts, each relaxed
+// with its own rate; BGK, the case omega- = omega+, relaxes each direction whole.
+template <typename M, typename T>
 inline void collide(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T& rho_out, T& u2_out) {
   using namespace d2q9;
   const T rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8];
   T jx = f[1] - f[3] + f[5] - f[6] - f[7] + f[8];
   T jy = f[2] - f[4] + f[5] + f[6] - f[7] - f[8];
-  if constexpr (Forced) {
+  if constexpr (M::forced) {
     jx += T(0.5) * c.fx;
     jy += T(0.5) * c.fy;
   }
@@ -76,17 +111,17 @@ inline void collide(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T& rho_o
   const T uy = jy * inv_rho;
   const T uu = ux * ux + uy * uy;
   const T base = T(1) - T(1.5) * uu; // equilibrium terms shared by all directions
-  const T uf = Forced ? ux * c.fx + uy * c.fy : T(0);
+  const T uf = M::forced ? ux * c.fx + uy * c.fy : T(0);
 
   // Rest direction: symmetric only.
   T d0 = c.omega_plus * (T(w[0]) * rho * base - f[0]);
-  if constexpr (Forced) d0 += (T(1) - T(0.5) * c.omega_plus) * T(w[0]) * (-T(3) * uf);
+  if constexpr (M::forced) d0 += (T(1) - T(0.5) * c.omega_plus) * T(w[0]) * (-T(3) * uf);
   f[0] += d0;
   const T wr_axis = T(w[1]) * rho, wr_diag = T(w[5]) * rho;
-  relax_pair<1, 3, 1, 0, Forced>(f, c, wr_axis, base, ux, uy, uf);
-  relax_pair<2, 4, 0, 1, Forced>(f, c, wr_axis, base, ux, uy, uf);
-  relax_pair<5, 7, 1, 1, Forced>(f, c, wr_diag, base, ux, uy, uf);
-  relax_pair<6, 8, -1, 1, Forced>(f, c, wr_diag, base, ux, uy, uf);
+  relax_pair<1, 3, 1, 0, M>(f, c, wr_axis, base, ux, uy, uf);
+  relax_pair<2, 4, 0, 1, M>(f, c, wr_axis, base, ux, uy, uf);
+  relax_pair<5, 7, 1, 1, M>(f, c, wr_diag, base, ux, uy, uf);
+  relax_pair<6, 8, -1, 1, M>(f, c, wr_diag, base, ux, uy, uf);
   rho_out = rho;
   u2_out = uu;
 }

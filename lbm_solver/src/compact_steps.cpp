@@ -181,7 +181,7 @@ void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_
   }
 }
 
-template <bool Forced, bool Odd, typename T> struct CompactKernel {
+template <typename M, bool Odd, typename T> struct CompactKernel {
   T* f;
   const std::int32_t* odd;
   std::size_t nf;
@@ -234,7 +234,7 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < d2q9::q; ++a) fx[a] = g[a * n + k];
       T rho, u2;
-      collide<Forced>(fx, c, rho, u2);
+      collide<M>(fx, c, rho, u2);
       // Each value leaves through the slot its opposite came in by (in place, AA pattern).
 #pragma GCC unroll 9
       for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];
@@ -287,7 +287,7 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
       fx[0] = V::load(g + k, live, V(w[0]));
 #pragma GCC unroll 8
       for (int a = 1; a < q; ++a) fx[a] = gather_lanes(V(w[a]), live, table + (a - 1) * n + k, g);
-      collide_lanes<Forced>(fx, cv, live, mu2v, nbad);
+      collide_lanes<M>(fx, cv, live, mu2v, nbad);
       fx[0].store(g + k, live);
 #pragma GCC unroll 8
       for (int a = 1; a < q; ++a) scatter_lanes(g, live, table + (opposite[a] - 1) * n + k, fx[a]);
@@ -304,7 +304,7 @@ template <bool Forced, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) fx[a] = buf[a][l];
       T rho, u2;
-      collide<Forced>(fx, c, rho, u2);
+      collide<M>(fx, c, rho, u2);
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) buf[a][l] = fx[a];
       mu2 = std::max(mu2, u2);
@@ -365,14 +365,13 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       kernel.c = coefficients;
       kernel(c.links, c.links.pair.data(), threads(), parallel, mu2, bad_nodes_);
     };
-    if (forced && swapped_)
-      run(CompactKernel<true, true, T>{});
-    else if (forced)
-      run(CompactKernel<true, false, T>{});
-    else if (swapped_)
-      run(CompactKernel<false, true, T>{});
-    else
-      run(CompactKernel<false, false, T>{});
+    with_model(forced, params_.collision == Collision::Bgk, [&](auto model) {
+      using M = decltype(model);
+      if (swapped_)
+        run(CompactKernel<M, true, T>{});
+      else
+        run(CompactKernel<M, false, T>{});
+    });
     max_u2_ = double(mu2);
     swapped_ = !swapped_;
     ++step_;

@@ -18,7 +18,7 @@ static_assert(static_cast<int>(NodeKind::Fluid) == 0, "the bulk pass takes kind 
 
 namespace {
 
-template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
+template <typename M, bool StoreDensity, typename T> struct BulkKernel {
   const T* src[d2q9::q]; // src[a][x]: what arrives at x in direction a
   T* dst[d2q9::q];       // dst[a][x]: where x's post-collision value of direction a goes
   T* density;     // written only when StoreDensity: the moving-wall term of the links reads it
@@ -50,7 +50,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) fx[a] = s[a][x];
       T rho, u2;
-      collide<Forced>(fx, c, rho, u2);
+      collide<M>(fx, c, rho, u2);
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
@@ -106,7 +106,7 @@ template <bool Forced, bool StoreDensity, typename T> struct BulkKernel {
           f[a] = V::load(in[a] + x);
       }
       const Mask counted = Widened ? zero_byte_lanes<T>(kind + x) : all;
-      const V rho = collide_lanes<Forced>(f, cv, counted, mu2, nbad);
+      const V rho = collide_lanes<M>(f, cv, counted, mu2, nbad);
       // A value for x goes to x + ex: the aligned vector at x takes the last lane of the vector
       // before and the first lanes of this one (ex = 1), or the one at x - w the last lanes of the
       // vector before and the first of this one (ex = -1). The run's first vector writes only
@@ -204,14 +204,13 @@ template <typename T> void Lattice<T>::stream_collide() {
     kernel.c = make_coefficients<T>(params_);
     run_bulk(kernel, runs_, row_widened_, swapped_, ny_, threads(), parallel, max_u2_, bad_nodes_);
   };
-  if (forced && store)
-    run(BulkKernel<true, true, T>{});
-  else if (forced)
-    run(BulkKernel<true, false, T>{});
-  else if (store)
-    run(BulkKernel<false, true, T>{});
-  else
-    run(BulkKernel<false, false, T>{});
+  with_model(forced, params_.collision == Collision::Bgk, [&](auto model) {
+    using M = decltype(model);
+    if (store)
+      run(BulkKernel<M, true, T>{});
+    else
+      run(BulkKernel<M, false, T>{});
+  });
   density_valid_ = store;
 }
 

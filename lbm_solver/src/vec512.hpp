@@ -149,12 +149,12 @@ CollisionCoefficients<Vec512<T>> broadcast(const CollisionCoefficients<T>& c) {
 // collide() on a vector of nodes, which then rounds as the compiler's vector loops over
 // collide() may not: the dense and the compact odd steps both use this one. Folds the lanes in
 // `counted` into the health check (max |u|^2 and the count of bad nodes); returns the density.
-template <bool Forced, typename T>
+template <typename M, typename T>
 Vec512<T> collide_lanes(Vec512<T> (&f)[d2q9::q], const CollisionCoefficients<Vec512<T>>& c,
                         typename Vec512<T>::Mask counted, Vec512<T>& max_u2, std::int64_t& bad) {
   using Mask = typename Vec512<T>::Mask;
   Vec512<T> rho, u2;
-  collide<Forced>(f, c, rho, u2);
+  collide<M>(f, c, rho, u2);
   max_u2 = max_where(max_u2, counted, u2);
   bad += __builtin_popcount(unsigned(counted & Mask(~sound_lanes(rho, u2))));
   return rho;
