@@ -16,6 +16,7 @@
 #include "vec512.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include <omp.h>
 
@@ -42,6 +43,9 @@ template <typename T> bool Lattice<T>::compact_eligible() const {
     if (b.kind != BoundaryKind::Periodic &&
         !(b.kind == BoundaryKind::Wall && b.velocity[0] == 0.0 && b.velocity[1] == 0.0))
       return false;
+  // The slots are 32-bit indices (as the gathers take them).
+  if (double(d2q9::q) * double(active_nodes_) >= double(std::numeric_limits<std::int32_t>::max()))
+    return false;
   // Odd steps gather and scatter: above about half fluid the dense rows cost less.
   return double(active_nodes_) <= max_compact_fraction * double(nx_) * double(ny_);
 }
@@ -356,41 +360,52 @@ template <typename T> void Lattice<T>::compact_step(int n) {
   std::fill(c.links.pair.begin(), c.links.pair.end(), 0.0);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
-  for (int s = 0; s < n; ++s) {
-    T mu2 = T(0);
-    auto run = [&](auto kernel) {
-      kernel.f = c.f.data();
-      kernel.odd = c.odd.data();
-      kernel.nf = nf;
-      kernel.c = coefficients;
-      kernel(c.links, c.links.pair.data(), threads(), parallel, mu2, bad_nodes_);
-    };
-    with_model(forced, params_.collision == Collision::Bgk, [&](auto model) {
-      using M = decltype(model);
-      if (swapped_)
-        run(CompactKernel<M, true, T>{});
-      else
-        run(CompactKernel<M, false, T>{});
-    });
-    max_u2_ = double(mu2);
-    swapped_ = !swapped_;
-    ++step_;
-    ++force_steps_;
-    // check_health reads the dense array to say where a run went wrong.
-    if (!last_step_sound()) copy(false);
-    check_health();
+  // The sums by link of the steps done, for the forces as the dense passes give them; also when
+  // a step stops the call.
+  int done = 0;
+  auto settle = [&] {
+    const CompactLinks& cl = c.links;
+    for (std::size_t u = 0; u < cl.pair.size(); ++u)
+      rest_.pair[static_cast<std::size_t>(cl.link[u])] += cl.pair[u];
+    for (int k = 0; k < disc_count(); ++k)
+      if (!links_[k].empty()) rest_.steps[static_cast<std::size_t>(k)] += done;
+    rest_.pending = true;
+    flush_rest_sums();
+  };
+  try {
+    for (int s = 0; s < n; ++s) {
+      T mu2 = T(0);
+      auto run = [&](auto kernel) {
+        kernel.f = c.f.data();
+        kernel.odd = c.odd.data();
+        kernel.nf = nf;
+        kernel.c = coefficients;
+        kernel(c.links, c.links.pair.data(), threads(), parallel, mu2, bad_nodes_);
+      };
+      with_model(forced, params_.collision == Collision::Bgk, [&](auto model) {
+        using M = decltype(model);
+        if (swapped_)
+          run(CompactKernel<M, true, T>{});
+        else
+          run(CompactKernel<M, false, T>{});
+      });
+      ++done;
+      max_u2_ = double(mu2);
+      swapped_ = !swapped_;
+      ++step_;
+      ++force_steps_;
+      // check_health reads the dense array to say where a run went wrong.
+      if (!last_step_sound()) copy(false);
+      check_health();
+    }
+  } catch (...) {
+    settle();
+    throw;
   }
   copy(false);
   c.current = true;
   density_valid_ = false;
-  // The sums by link, for the forces of the call as the dense passes give them.
-  CompactLinks& cl = c.links;
-  for (std::size_t u = 0; u < cl.pair.size(); ++u)
-    rest_.pair[static_cast<std::size_t>(cl.link[u])] = cl.pair[u];
-  for (int k = 0; k < disc_count(); ++k)
-    if (!links_[k].empty()) rest_.steps[static_cast<std::size_t>(k)] = n;
-  rest_.pending = true;
-  flush_rest_sums();
+  settle();
 }
 
 template bool Lattice<float>::compact_eligible() const;

@@ -154,7 +154,7 @@ template <typename T> void Lattice<T>::flush_rest_sums() {
   using namespace d2q9;
   if (!rest_.pending) return;
   const double rho0 = params_.rho0;
-  const int nd = disc_count();
+  const int nd = static_cast<int>(rest_.steps.size()); // discs added since have no sums yet
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
   for (int k = 0; k < nd; ++k) {
     const auto steps = double(rest_.steps[static_cast<std::size_t>(k)]);

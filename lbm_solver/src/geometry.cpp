@@ -377,10 +377,12 @@ template <typename T> void Lattice<T>::rebuild_runs(int j) {
     const std::int32_t vb = b - (b - first) % width;
     const std::int32_t ve = std::min(last, e + (width - (e - first) % width) % width);
     widened = widened || vb != b || ve != e;
-    if (!runs.empty() && runs.back().end + join >= vb)
+    if (!runs.empty() && runs.back().end + join >= vb) {
+      widened = widened || runs.back().end < vb; // the gap's nodes are not fluid either
       runs.back().end = ve;
-    else
+    } else {
       runs.push_back(Run{vb, ve});
+    }
   }
   row_active_[static_cast<std::size_t>(j)] = count;
   row_widened_[static_cast<std::size_t>(j)] = widened;

@@ -244,22 +244,27 @@ template <typename T> void Lattice<T>::step(int n) {
     compact_step(n);
     return;
   }
-  for (int s = 0; s < n; ++s) {
-    if (pores_dirty_) find_closed_pores();
-    move_discs();
-    refresh_geometry();
-    apply_disc_links();
-    apply_pore_pressure();
-    apply_mask_links();
-    apply_periodic();
-    for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
-      if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
-    stream_collide();
-    swapped_ = !swapped_;
-    inject();
-    ++step_;
-    ++force_steps_;
-    check_health();
+  try {
+    for (int s = 0; s < n; ++s) {
+      if (pores_dirty_) find_closed_pores();
+      move_discs();
+      refresh_geometry();
+      apply_disc_links();
+      apply_pore_pressure();
+      apply_mask_links();
+      apply_periodic();
+      for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+        if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
+      stream_collide();
+      swapped_ = !swapped_;
+      inject();
+      ++step_;
+      ++force_steps_;
+      check_health();
+    }
+  } catch (...) {
+    flush_rest_sums(); // the forces stay those of the steps counted
+    throw;
   }
   flush_rest_sums();
 }

@@ -63,6 +63,15 @@ template <typename T> struct Vec512 {
   }
 };
 
+// Eight 32-bit indices from idx where m is set, zero elsewhere, with AVX-512F alone (the 256-bit
+// masked load needs AVX-512VL, and GCC 12 warns on the cast from a 512-bit one, bug 105593).
+inline __m256i half_indices(__mmask8 m, const std::int32_t* idx) {
+  if (m == 0xff) return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx));
+  alignas(32) std::int32_t live[8] = {};
+  for (int i = 0; i < 8; ++i)
+    if (m >> i & 1) live[i] = idx[i];
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(live));
+}
 // base[idx[i]] in the lanes i set in m, src's lanes elsewhere; idx holds one 32-bit index a lane,
 // read only where m is set.
 template <typename T>
@@ -70,8 +79,7 @@ Vec512<T> gather_lanes(Vec512<T> src, typename Vec512<T>::Mask m, const std::int
                        const T* base) {
   using Raw = typename Vec512<T>::Raw;
   if constexpr (sizeof(T) == 8)
-    return Raw(
-        _mm512_mask_i32gather_pd(__m512d(src.v), m, _mm256_maskz_loadu_epi32(m, idx), base, 8));
+    return Raw(_mm512_mask_i32gather_pd(__m512d(src.v), m, half_indices(m, idx), base, 8));
   else
     return Raw(
         _mm512_mask_i32gather_ps(__m512(src.v), m, _mm512_maskz_loadu_epi32(m, idx), base, 4));
@@ -80,7 +88,7 @@ Vec512<T> gather_lanes(Vec512<T> src, typename Vec512<T>::Mask m, const std::int
 template <typename T>
 void scatter_lanes(T* base, typename Vec512<T>::Mask m, const std::int32_t* idx, Vec512<T> v) {
   if constexpr (sizeof(T) == 8)
-    _mm512_mask_i32scatter_pd(base, m, _mm256_maskz_loadu_epi32(m, idx), __m512d(v.v), 8);
+    _mm512_mask_i32scatter_pd(base, m, half_indices(m, idx), __m512d(v.v), 8);
   else
     _mm512_mask_i32scatter_ps(base, m, _mm512_maskz_loadu_epi32(m, idx), __m512(v.v), 4);
 }

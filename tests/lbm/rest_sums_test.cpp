@@ -3,6 +3,7 @@
 // must give what one sum a step gives: a call of n steps against n calls of one step (each call's
 // sums flushed at once), equal to round-off (tolerance 1e-12 of the largest force on any disc;
 // the two add the same terms in another order).
+#include "hf/errors.hpp"
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
@@ -78,17 +79,48 @@ TEST(RestSums, ACallGivesTheForcesOfOneSumAStep) {
 
 TEST(RestSums, LinksRebuiltWithinACallKeepTheSumsBeforeThem) {
   // A disc slides past one at rest two nodes from its surface: the nodes it covers and uncovers
-  // rebuild the resting disc's links within the call, whose sums must be taken first.
+  // rebuild the links within the call, and the sums must be taken first. The slider comes first,
+  // so that its changing count of links moves where the resting disc's sums are kept.
   Lattice<double> one = driven(false), many = driven(false);
   for (Lattice<double>* lat : {&one, &many}) {
-    lat->add_disc(Disc{40.4, 32.2, 0.0, 0.0, 0.0, 8.0});
     Disc slider{40.4 + 8.0 + 2.0 + 5.0, 24.0, 0.0, 0.02, 0.0, 5.0};
     slider.motion = Motion::Moving;
     lat->add_disc(slider);
+    lat->add_disc(Disc{40.4, 32.2, 0.0, 0.0, 0.0, 8.0});
   }
   step_both(one, many, 400);
-  EXPECT_GT(one.disc(1).y, 31.0); // the slider went past
-  expect_same_forces(one, many, 0);
+  EXPECT_GT(one.disc(0).y, 31.0); // the slider went past
+  expect_same_forces(one, many, 1);
+}
+
+TEST(RestSums, ACallThatStopsKeepsTheForcesOfItsSteps) {
+  // The body force speeds the flow up until it passes the Mach limit, a few steps into a call: the
+  // forces of the steps counted are those of as many calls of one step, the last of which stops
+  // the same way.
+  for (bool compact : {false, true}) {
+    SCOPED_TRACE(compact ? "compact steps" : "dense rows");
+    LatticeParams p;
+    p.nx = 64;
+    p.ny = 32;
+    p.tau = 0.8;
+    p.body_force = {2e-3, 0.0};
+    p.compact_steps = compact;
+    p.max_mach = 0.02;
+    Lattice<double> one(p), many(p);
+    for (Lattice<double>* lat : {&one, &many})
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 2; ++j)
+          lat->add_disc(Disc{8.2 + 16.0 * i, 8.1 + 16.0 * j, 0.0, 0.0, 0.0, 7.0});
+    EXPECT_THROW(one.step(200), hf::RunError);
+    const std::int64_t counted = one.force_steps();
+    ASSERT_GT(counted, 2);
+    ASSERT_LT(counted, 200);
+    ASSERT_EQ(one.stepped_compact(), compact);
+    for (std::int64_t s = 1; s < counted; ++s) many.step(1);
+    EXPECT_THROW(many.step(1), hf::RunError);
+    ASSERT_EQ(many.force_steps(), counted);
+    expect_same_forces(one, many, 0);
+  }
 }
 
 } // namespace

@@ -70,4 +70,21 @@ TEST(WidenedRuns, SolidNodesNeverReachTheHealthCheck) {
   EXPECT_NEAR(lat.total_mass(), double(lat.fluid_nodes()), 1e-9) << "the fluid stays at rest";
 }
 
+TEST(WidenedRuns, AJoinedGapNeverReachesTheHealthCheck) {
+  // Two runs of fluid that start and end on vector bounds, a vector of solid between them: the
+  // runs are joined across the gap, which the bulk pass then computes, so a negative density in
+  // it must not stop the run either (nothing in the row was widened otherwise).
+  LatticeParams p;
+  p.nx = 32;
+  p.ny = 16;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  constexpr int vector = 64 / sizeof(double);
+  for (int i = vector; i < 2 * vector; ++i) lat.set_solid(i, 7, true);
+  lat.set_node_equilibrium(vector + 3, 7, -10.0, 0.0, 0.0);
+  EXPECT_NO_THROW(lat.step(6));
+  EXPECT_EQ(lat.health().step, 6);
+  EXPECT_NEAR(lat.total_mass(), double(lat.fluid_nodes()), 1e-9) << "the fluid stays at rest";
+}
+
 } // namespace
