@@ -262,13 +262,25 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[table[(a - 1) * n + k0 + l]];
     }
   }
+  // Each value of nodes [k0, k0 + m) but the rest leaves through the slot its opposite came in
+  // by (in place, AA pattern), by scalar stores (the compiler would make them scatters, which
+  // cost more: below).
+  __attribute__((optimize("no-tree-vectorize"), noinline)) static void
+  store_slots(T* g, const std::int32_t* table, std::ptrdiff_t n, std::ptrdiff_t k0,
+              std::ptrdiff_t m, const T (&buf)[d2q9::q][block]) {
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+#pragma GCC unroll 8
+      for (int a = 1; a < d2q9::q; ++a) g[table[(d2q9::opposite[a] - 1) * n + k0 + l]] = buf[a][l];
+    }
+  }
   // Odd steps, nodes [k0, k1): each node's slots through the table (direction by direction, so
   // that one vector of indices serves one lane per node), the collision in whole vectors as the
-  // dense odd pass does it (so that both round alike), the values back the same way. With
-  // AVX-512 by gathers and scatters, which on the Intel Xeon beat scalar loads and stores
-  // through a buffer in L1 (bench porous_mask, one thread, old and new binaries at once, one per
-  // core, four pairs: 142 against 118 MLUPS, medians). Flattened: left to itself the compiler
-  // calls the forced collision once per vector (121 against 110 MLUPS, the same way).
+  // dense odd pass does it (so that both round alike), the values back through a buffer in L1.
+  // With AVX-512 the loads are gathers, which on the Intel Xeon beat scalar loads (bench
+  // porous_mask, one thread, old and new binaries at once, one per core, four pairs: 142 against
+  // 118 MLUPS, medians, with scatters for the stores); the stores stay scalar, which beat
+  // scatters (150 against 142 MLUPS, eight pairs). Flattened: left to itself the compiler calls
+  // the forced collision once per vector (121 against 110 MLUPS, the same way).
   [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
                                   std::int64_t& bad) const {
     using namespace d2q9;
@@ -283,19 +295,21 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     const CollisionCoefficients<V> cv = broadcast(c);
     V mu2v(max_u2);
     std::int64_t nbad = 0;
+    alignas(64) T buf[q][block];
     for (std::ptrdiff_t l = 0; l < m; l += width) {
       const std::ptrdiff_t k = k0 + l;
       const Mask live = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
       V fx[q];
-      // A fluid at rest in the lanes past the last node. No two lanes write the same slot.
+      // A fluid at rest in the lanes past the last node.
       fx[0] = V::load(g + k, live, V(w[0]));
 #pragma GCC unroll 8
       for (int a = 1; a < q; ++a) fx[a] = gather_lanes(V(w[a]), live, table + (a - 1) * n + k, g);
       collide_lanes<M>(fx, cv, live, mu2v, nbad);
       fx[0].store(g + k, live);
 #pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) scatter_lanes(g, live, table + (opposite[a] - 1) * n + k, fx[a]);
+      for (int a = 1; a < q; ++a) fx[a].store(buf[a] + l);
     }
+    store_slots(g, table, n, k0, m, buf);
     const T mu2 = max_lane(mu2v);
 #else
     alignas(64) T buf[q][block];
@@ -314,12 +328,8 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       mu2 = std::max(mu2, u2);
       nbad += bad_node(rho, u2);
     }
-    // Each value leaves through the slot its opposite came in by (in place, AA pattern).
-    for (std::ptrdiff_t l = 0; l < m; ++l) {
-      g[k0 + l] = buf[0][l];
-#pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) g[table[(opposite[a] - 1) * n + k0 + l]] = buf[a][l];
-    }
+    for (std::ptrdiff_t l = 0; l < m; ++l) g[k0 + l] = buf[0][l];
+    store_slots(g, table, n, k0, m, buf);
 #endif
     max_u2 = mu2;
     bad += nbad;

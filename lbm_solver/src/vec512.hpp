@@ -84,14 +84,6 @@ Vec512<T> gather_lanes(Vec512<T> src, typename Vec512<T>::Mask m, const std::int
     return Raw(
         _mm512_mask_i32gather_ps(__m512(src.v), m, _mm512_maskz_loadu_epi32(m, idx), base, 4));
 }
-// base[idx[i]] = v's lane i for the lanes set in m (no two of them the same index).
-template <typename T>
-void scatter_lanes(T* base, typename Vec512<T>::Mask m, const std::int32_t* idx, Vec512<T> v) {
-  if constexpr (sizeof(T) == 8)
-    _mm512_mask_i32scatter_pd(base, m, half_indices(m, idx), __m512d(v.v), 8);
-  else
-    _mm512_mask_i32scatter_ps(base, m, _mm512_maskz_loadu_epi32(m, idx), __m512(v.v), 4);
-}
 
 // The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
 // hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.
