@@ -13,6 +13,16 @@ namespace hf::lbm {
 
 namespace {
 constexpr std::size_t prefetch_distance = 8; // links ahead, enough to cover a memory latency
+
+// The populations a link reads and writes: a disc's links touch scattered lines of nine arrays.
+template <typename L, typename T> void prefetch_link(const L& link, T* const (&fa)[d2q9::q]) {
+  using namespace d2q9;
+  const auto x = static_cast<std::size_t>(link.node);
+  __builtin_prefetch(fa[link.dir] + x);
+  __builtin_prefetch(fa[opposite[link.dir]] + x);
+  __builtin_prefetch(fa[link.dir] + static_cast<std::size_t>(link.far));
+  __builtin_prefetch(fa[opposite[link.dir]] + static_cast<std::size_t>(link.target), 1);
+}
 } // namespace
 
 template <typename T> void Lattice<T>::apply_disc_links() {
@@ -52,15 +62,10 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     T rho_w = T(0);
     const std::size_t nl = links.size();
     for (std::size_t l = 0; l < nl; ++l) {
-      // A disc's links touch scattered lines of nine arrays: fetch a few links ahead.
       if (l + prefetch_distance < nl) {
         const Link& next = links[l + prefetch_distance];
-        const auto xn = static_cast<std::size_t>(next.node);
-        __builtin_prefetch(fa[next.dir] + xn);
-        __builtin_prefetch(fa[opposite[next.dir]] + xn);
-        __builtin_prefetch(fa[next.dir] + static_cast<std::size_t>(next.far));
-        __builtin_prefetch(fa[opposite[next.dir]] + static_cast<std::size_t>(next.target), 1);
-        __builtin_prefetch(density + xn);
+        prefetch_link(next, fa);
+        __builtin_prefetch(density + static_cast<std::size_t>(next.node));
       }
       const Link& link = links[l];
       const std::size_t xf = static_cast<std::size_t>(link.node);
@@ -126,14 +131,7 @@ template <typename T> void Lattice<T>::rest_disc_links(int k, T* const (&fa)[d2q
   double* pair = rest_.pair.data() + rest_.first[static_cast<std::size_t>(k)];
   const std::size_t nl = links.size();
   for (std::size_t l = 0; l < nl; ++l) {
-    if (l + prefetch_distance < nl) {
-      const Link& next = links[l + prefetch_distance];
-      const auto xn = static_cast<std::size_t>(next.node);
-      __builtin_prefetch(fa[next.dir] + xn);
-      __builtin_prefetch(fa[opposite[next.dir]] + xn);
-      __builtin_prefetch(fa[next.dir] + static_cast<std::size_t>(next.far));
-      __builtin_prefetch(fa[opposite[next.dir]] + static_cast<std::size_t>(next.target), 1);
-    }
+    if (l + prefetch_distance < nl) prefetch_link(links[l + prefetch_distance], fa);
     const Link& link = links[l];
     const auto xf = static_cast<std::size_t>(link.node);
     const int a = link.dir;

@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <vector>
+
 namespace {
 
 using namespace hf::lbm;
@@ -54,37 +57,37 @@ TEST(WidenedRuns, FluidEvolvesTheSameWhereverTheVectorsFall) {
   EXPECT_GT(a.health().max_mach, 0.0);
 }
 
-TEST(WidenedRuns, SolidNodesNeverReachTheHealthCheck) {
-  // A solid node inside a fluid row, holding a negative density: the row's runs are widened over
-  // it (column 13 is mid-vector), so the bulk pass computes it, but it is not fluid and must not
-  // stop the run. Counted as fluid it would ("density not positive").
+// A lattice at rest, 32 x 16, with the nodes `solid` set solid and the first of them holding a
+// negative density: the bulk pass computes it, but it is not fluid and must not stop the run.
+// Counted as fluid it would ("density not positive").
+void expect_solid_left_out(const std::vector<std::array<int, 2>>& solid) {
   LatticeParams p;
   p.nx = 32;
   p.ny = 16;
   p.tau = 0.8;
   Lattice<double> lat(p);
-  lat.set_solid(13, 7, true);
-  lat.set_node_equilibrium(13, 7, -10.0, 0.0, 0.0);
+  for (const auto& n : solid) lat.set_solid(n[0], n[1], true);
+  lat.set_node_equilibrium(solid[0][0], solid[0][1], -10.0, 0.0, 0.0);
   EXPECT_NO_THROW(lat.step(6));
   EXPECT_EQ(lat.health().step, 6);
   EXPECT_NEAR(lat.total_mass(), double(lat.fluid_nodes()), 1e-9) << "the fluid stays at rest";
 }
 
+TEST(WidenedRuns, SolidNodesNeverReachTheHealthCheck) {
+  // A solid node inside a fluid row: the row's runs are widened over it (column 13 is
+  // mid-vector).
+  expect_solid_left_out({{13, 7}});
+}
+
 TEST(WidenedRuns, AJoinedGapNeverReachesTheHealthCheck) {
   // Two runs of fluid that start and end on vector bounds, a vector of solid between them: the
-  // runs are joined across the gap, which the bulk pass then computes, so a negative density in
-  // it must not stop the run either (nothing in the row was widened otherwise).
-  LatticeParams p;
-  p.nx = 32;
-  p.ny = 16;
-  p.tau = 0.8;
-  Lattice<double> lat(p);
+  // runs are joined across the gap, which the bulk pass then computes (nothing in the row was
+  // widened otherwise).
   constexpr int vector = 64 / sizeof(double);
-  for (int i = vector; i < 2 * vector; ++i) lat.set_solid(i, 7, true);
-  lat.set_node_equilibrium(vector + 3, 7, -10.0, 0.0, 0.0);
-  EXPECT_NO_THROW(lat.step(6));
-  EXPECT_EQ(lat.health().step, 6);
-  EXPECT_NEAR(lat.total_mass(), double(lat.fluid_nodes()), 1e-9) << "the fluid stays at rest";
+  std::vector<std::array<int, 2>> gap{{vector + 3, 7}}; // the negative density, mid-gap
+  for (int i = vector; i < 2 * vector; ++i)
+    if (i != vector + 3) gap.push_back({i, 7});
+  expect_solid_left_out(gap);
 }
 
 } // namespace
