@@ -379,7 +379,6 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       rest_.pair[static_cast<std::size_t>(cl.link[u])] += cl.pair[u];
     for (int k = 0; k < disc_count(); ++k)
       if (!links_[k].empty()) rest_.steps[static_cast<std::size_t>(k)] += done;
-    rest_.pending = true;
     flush_rest_sums();
   };
   try {

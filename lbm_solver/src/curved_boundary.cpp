@@ -118,8 +118,6 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     }
     add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
   }
-  rest_.pending = rest_.pending || std::any_of(rest_.steps.begin(), rest_.steps.end(),
-                                               [](std::int32_t s) { return s > 0; });
 }
 
 // A disc at rest where its links were built: apply_disc_links with no wall term, the wall point
@@ -150,7 +148,9 @@ template <typename T> void Lattice<T>::rest_disc_links(int k, T* const (&fa)[d2q
 // its drag terms, the same every step.
 template <typename T> void Lattice<T>::flush_rest_sums() {
   using namespace d2q9;
-  if (!rest_.pending) return;
+  // Nothing to flush: no parallel region (among moving discs this runs every step).
+  if (std::none_of(rest_.steps.begin(), rest_.steps.end(), [](std::int32_t s) { return s > 0; }))
+    return;
   const double rho0 = params_.rho0;
   const int nd = static_cast<int>(rest_.steps.size()); // discs added since have no sums yet
 #pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
@@ -187,7 +187,6 @@ template <typename T> void Lattice<T>::flush_rest_sums() {
     s.dr *= steps;
     add_link_sums(k, s);
   }
-  rest_.pending = false;
 }
 
 // RestSums' place of every disc's links, after links were built. The sums were flushed before,

@@ -292,7 +292,6 @@ private:
   struct RestSums {
     std::vector<std::int32_t> first, steps;
     std::vector<double> pair;
-    bool pending = false;
   };
   RestSums rest_;
   std::vector<std::pair<std::int32_t, std::int32_t>> released_; // (node, former owner)
