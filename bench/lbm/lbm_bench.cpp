@@ -28,7 +28,7 @@ struct Options {
   std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
   int threads = 0;  // run only this thread count; 1 and 2 when 0
   int size = 0; // cavity: only this lattice size (1024 and 4096 when 0); moving_discs: this size
-                // with the same density of discs (1024 when 0)
+                // with the same density of discs; porous scenes: this size (1024 when 0)
 };
 
 double median(std::vector<double> v) {
@@ -208,7 +208,7 @@ template <typename T> void moving_discs(int threads, const Options& o) {
 // 2003 links); with `mask` the same nodes are a static solid mask instead (plain bounce-back), as a
 // porous medium read from an image would be.
 template <typename T> void porous(int threads, bool mask, const Options& o) {
-  const int n = 1024;
+  const int n = o.size > 0 ? o.size : 1024;
   LatticeParams p = bulk_params(n, threads);
   p.body_force = {1e-6, 0.0};
   Lattice<T> full(p);
@@ -216,8 +216,10 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> pos(0.0, n), rad(4.0, 10.0);
   const double target = 0.2;
+  // 200 discs at a time on 1024^2, as many per node on other sizes.
+  const int batch = std::max(1, int(std::lround(200.0 * n * n / (1024.0 * 1024.0))));
   while (double(lat.fluid_nodes()) / (double(n) * n) > target) {
-    for (int m = 0; m < 200; ++m) lat.add_disc(Disc{pos(rng), pos(rng), 0, 0, 0, rad(rng)});
+    for (int m = 0; m < batch; ++m) lat.add_disc(Disc{pos(rng), pos(rng), 0, 0, 0, rad(rng)});
   }
   const int discs = lat.disc_count();
   if (mask) {
