@@ -137,11 +137,13 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
   for (std::size_t l = 0; l < nl; l += 8) {
     const Chunk c = next;
     if (l + 8 < nl) next = fetch(l + 8);
-    // The lines of the chunk after next: in a profile of borehole_small the pass's samples sat
+    // The lines of the fourth chunk ahead: in a profile of borehole_small the pass's samples sat
     // mostly on the population and density gathers. Bench moving_discs, one thread, old and new
-    // binaries at once, one per core: 0.328 to 0.339 of the bulk rate at 400^2 (medians of four
-    // pairs, one of them slower), 0.30 to 0.31 at 1024^2 (two pairs).
-    for (std::size_t i = l + 16; i < std::min(nl, l + 24); ++i) {
+    // binaries at once, one per core: the chunk after next took it from 0.328 to 0.339 of the
+    // bulk rate at 400^2 (medians of four pairs, one of them slower) and from 0.30 to 0.31 at
+    // 1024^2 (two pairs); the fourth chunk from 0.311 to 0.321 at 1024^2 (six pairs; the eighth,
+    // or into L2 only, no better).
+    for (std::size_t i = l + 32; i < std::min(nl, l + 40); ++i) {
       const Link& link = links[i];
       const auto xf = static_cast<std::size_t>(link.node);
       __builtin_prefetch(fa[link.dir] + xf);
