@@ -52,7 +52,10 @@ template <typename T> void Lattice<T>::apply_disc_links() {
     // A disc in motion: eight links at a time in vector lanes.
     if (density_valid_) {
       const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
-      add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0));
+      // The disc after it is most often this thread's next (dynamic schedule, chunks of 8).
+      const std::vector<Link>& next = links_[k + 1 < nd ? k + 1 : k];
+      add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0,
+                                        next.data(), k + 1 < nd ? next.size() : 0));
       continue;
     }
 #endif

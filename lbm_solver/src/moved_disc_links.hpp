@@ -62,10 +62,12 @@ template <typename Table> __m512d by_direction(const Table& table) {
 } // namespace moved_links_detail
 
 // Links [0, nl) of one disc, Link as in Lattice<T>; fa[a] the populations of direction a as the
-// link pass sees them, density the fluid density of the last step.
+// link pass sees them, density the fluid density of the last step; next_links [0, next_nl) the
+// links of the disc that comes next, whose lines the last chunks fetch.
 template <typename Link, typename T>
 LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9::q],
-                          const T* density, const DiscMotion& d, double rho0) {
+                          const T* density, const DiscMotion& d, double rho0,
+                          const Link* next_links, std::size_t next_nl) {
   using namespace d2q9;
   using namespace moved_links_detail;
   static_assert(offsetof(Link, interpolated) == offsetof(Link, dir) + 1);
@@ -137,14 +139,15 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
   for (std::size_t l = 0; l < nl; l += 8) {
     const Chunk c = next;
     if (l + 8 < nl) next = fetch(l + 8);
-    // The lines of the fourth chunk ahead: in a profile of borehole_small the pass's samples sat
-    // mostly on the population and density gathers. Bench moving_discs, one thread, old and new
-    // binaries at once, one per core: the chunk after next took it from 0.328 to 0.339 of the
-    // bulk rate at 400^2 (medians of four pairs, one of them slower) and from 0.30 to 0.31 at
-    // 1024^2 (two pairs); the fourth chunk from 0.311 to 0.321 at 1024^2 (six pairs; the eighth,
-    // or into L2 only, no better).
-    for (std::size_t i = l + 32; i < std::min(nl, l + 40); ++i) {
-      const Link& link = links[i];
+    // The lines of the fourth chunk ahead, into the next disc's links: in a profile of
+    // borehole_small the pass's samples sat mostly on the population and density gathers. Bench
+    // moving_discs, one thread, old and new binaries at once, one per core: the chunk after next
+    // took it from 0.328 to 0.339 of the bulk rate at 400^2 (medians of four pairs, one of them
+    // slower) and from 0.30 to 0.31 at 1024^2 (two pairs); the fourth chunk from 0.311 to 0.321
+    // at 1024^2 (six pairs; the eighth, or into L2 only, no better); running on into the next
+    // disc from 0.323 to 0.339 (six pairs, all six faster).
+    for (std::size_t i = l + 32; i < std::min(nl + next_nl, l + 40); ++i) {
+      const Link& link = i < nl ? links[i] : next_links[i - nl];
       const auto xf = static_cast<std::size_t>(link.node);
       __builtin_prefetch(fa[link.dir] + xf);
       __builtin_prefetch(fa[opposite[link.dir]] + xf);
