@@ -53,7 +53,9 @@ template <typename T> struct Ceiling {
   int threads;
   AlignedBuffer<T> buffer;
 
-  Ceiling(int n, int threads_) : nodes(std::size_t(n) * n), threads(threads_), buffer(9 * nodes) {
+  // In huge pages, as the lattice's populations are.
+  Ceiling(int n, int threads_)
+      : nodes(std::size_t(n) * n), threads(threads_), buffer(9 * nodes, true) {
     T* f = buffer.data();
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < 9 * nodes; ++i) f[i] = T(1) / T(9);
