@@ -74,9 +74,10 @@ Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.n
   // dependent to the CPU (4K aliasing) and stall the in-place update.
   const std::size_t page = 4096 / sizeof(T);
   n_ = (stride_ * static_cast<std::size_t>(ny_ + 2) + page - 1) / page * page + 256 / sizeof(T);
-  // Huge pages for the dense arrays (bench moving_discs, one thread, the old and new binaries at
-  // once, one per core, four pairs: 60.1 to 67.2 MLUPS, the reference cavity 5–7 % faster too). Not
-  // for the compact copy, whose steps they do not speed up (the mask 143 against 138 MLUPS).
+  // Huge pages for the dense arrays: alternating runs, three each, bench moving_discs on one
+  // thread 53.6 to 60.9 MLUPS and the cavity at 1024^2 on two 375 to 421 (their references as
+  // much faster: both fractions the same), borehole_small's LBM compute 5 % less (three pairs).
+  // Not for the compact copy, whose steps they do not speed up (the mask 143 against 138 MLUPS).
   pop_ = AlignedBuffer<T>(d2q9::q * n_, true);
   density_ = AlignedBuffer<T>(n_, true);
   kind_.assign(n_, static_cast<std::uint8_t>(NodeKind::Wall));
