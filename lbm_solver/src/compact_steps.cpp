@@ -338,35 +338,69 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 
 } // namespace
 
+// Before an odd step the compact slot a of node k is the dense raw slot a of k (each node's own
+// slots after an even step); before an even step it is where build_compact says. Every compact
+// slot has a dense address of its own, so the copy goes node by node, for dense addresses that go
+// up, and in parallel, since the other thread would otherwise wait: a profile of bench
+// porous_mask on two threads had 2.2 % of its samples in the copy and 5 % in the runtime's waits,
+// against 17 % in the compact steps; in parallel 212 to 245 MLUPS (old and new binaries
+// alternating, medians of four runs each).
+template <typename T> void Lattice<T>::copy_compact(bool in) const {
+  using namespace d2q9;
+  const Compact& c = compact_;
+  const std::size_t nf = c.node.size();
+  const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
+  T* dense = pop_.data();
+  T* packed = compact_.f.data();
+#pragma omp parallel for schedule(static) num_threads(threads()) if (parallel)
+  for (std::size_t k = 0; k < nf; ++k)
+    for (int a = 0; a < q; ++a) {
+      const std::size_t slot = a * nf + k;
+      const std::ptrdiff_t at =
+          swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[slot];
+      if (in)
+        packed[slot] = dense[at];
+      else
+        dense[at] = packed[slot];
+    }
+}
+
+template <typename T> void Lattice<T>::sync_dense() const {
+  if (!compact_.ahead) return;
+  copy_compact(false);
+  compact_.ahead = false;
+}
+
+// The sum total_mass() takes over the dense array, in its order (node by node along the rows,
+// direction by direction), of the same values: bit for bit the same. f(a) at node k is slot
+// opp(a) of k before an odd step; before an even step it has streamed on to where the odd table
+// of direction opp(a) reads, which is slot a of the next node along e_a, or slot opp(a) of k
+// where that node is not fluid.
+template <typename T> double Lattice<T>::compact_mass() const {
+  using namespace d2q9;
+  const Compact& c = compact_;
+  const std::size_t nf = c.node.size();
+  const T* g = c.f.data();
+  double mass = 0.0;
+  for (std::size_t k = 0; k < nf; ++k) {
+    double rho = g[k];
+    for (int a = 1; a < q; ++a) {
+      const std::size_t b = static_cast<std::size_t>(opposite[a]);
+      rho += g[swapped_ ? b * nf + k : static_cast<std::size_t>(c.odd[(b - 1) * nf + k])];
+    }
+    mass += rho;
+  }
+  return mass;
+}
+
 template <typename T> void Lattice<T>::compact_step(int n) {
   using namespace d2q9;
   if (!compact_.valid) build_compact();
   Compact& c = compact_;
   const std::size_t nf = c.node.size();
-  // Before an odd step the compact slot a of node k is the dense raw slot a of k (each node's
-  // own slots after an even step); before an even step it is where build_compact says. Every
-  // compact slot has a dense address of its own, so the copy goes node by node, for dense
-  // addresses that go up, and in parallel, since the other thread would otherwise wait: a profile
-  // of bench porous_mask on two threads had 2.2 % of its samples in the copy and 5 % in the
-  // runtime's waits, against 17 % in the compact steps; in parallel 212 to 245 MLUPS (old and
-  // new binaries alternating, medians of four runs each).
   const bool parallel = std::int64_t(nf) >= min_parallel_nodes;
-  auto copy = [&](bool in) {
-    T* dense = pop_.data();
-    T* packed = c.f.data();
-#pragma omp parallel for schedule(static) num_threads(threads()) if (parallel)
-    for (std::size_t k = 0; k < nf; ++k)
-      for (int a = 0; a < q; ++a) {
-        const std::size_t slot = a * nf + k;
-        const std::ptrdiff_t at =
-            swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[slot];
-        if (in)
-          packed[slot] = dense[at];
-        else
-          dense[at] = packed[slot];
-      }
-  };
-  if (!c.current) copy(true);
+  if (!c.current) copy_compact(true);
+  c.current = true;
   std::fill(c.links.pair.begin(), c.links.pair.end(), 0.0);
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;
   const CollisionCoefficients<T> coefficients = make_coefficients<T>(params_);
@@ -399,20 +433,17 @@ template <typename T> void Lattice<T>::compact_step(int n) {
           run(CompactKernel<M, false, T>{});
       });
       ++done;
+      c.ahead = true;
       max_u2_ = double(mu2);
       swapped_ = !swapped_;
       ++step_;
       ++force_steps_;
-      // check_health reads the dense array to say where a run went wrong.
-      if (!last_step_sound()) copy(false);
-      check_health();
+      check_health(); // it reads the dense array (sync_dense) where the step went wrong
     }
   } catch (...) {
     settle();
     throw;
   }
-  copy(false);
-  c.current = true;
   density_valid_ = false;
   settle();
 }
@@ -423,5 +454,11 @@ template void Lattice<float>::build_compact();
 template void Lattice<double>::build_compact();
 template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
+template void Lattice<float>::copy_compact(bool) const;
+template void Lattice<double>::copy_compact(bool) const;
+template void Lattice<float>::sync_dense() const;
+template void Lattice<double>::sync_dense() const;
+template double Lattice<float>::compact_mass() const;
+template double Lattice<double>::compact_mass() const;
 
 } // namespace hf::lbm

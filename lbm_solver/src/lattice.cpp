@@ -93,6 +93,7 @@ Lattice<T>::Lattice(const LatticeParams& params) : params_(params), nx_(params.n
 }
 
 template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundary& b) {
+  sync_dense(); // the compact steps' nodes and slots are those of the old geometry
   const std::string name = std::string("boundary ") + side_name(side);
   require(std::isfinite(b.velocity[0]) && std::isfinite(b.velocity[1]),
           name + ": velocity must be finite");
@@ -115,6 +116,7 @@ template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundar
 }
 
 template <typename T> void Lattice<T>::set_solid(int i, int j, bool solid) {
+  sync_dense(); // the compact steps' nodes and slots are those of the old geometry
   require(i >= 0 && i < nx_ && j >= 0 && j < ny_,
           "solid node (" + std::to_string(i) + ", " + std::to_string(j) + ") outside the lattice");
   const std::size_t node = index(i, j);
@@ -128,6 +130,7 @@ template <typename T> void Lattice<T>::set_solid(int i, int j, bool solid) {
 }
 
 template <typename T> int Lattice<T>::add_disc(const Disc& d) {
+  sync_dense(); // the compact steps' nodes and slots are those of the old geometry
   const int k = disc_count();
   const std::string name = "disc " + std::to_string(k);
   require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
@@ -173,6 +176,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
 }
 
 template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
+  sync_dense(); // the compact steps' nodes and slots are those of the old geometry
   require(k >= 0 && k < disc_count(), "update_disc: no disc " + std::to_string(k));
   const std::string name = "disc " + std::to_string(k);
   require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
@@ -360,6 +364,7 @@ template <typename T> void Lattice<T>::kind_field(std::vector<std::uint8_t>& kin
 }
 
 template <typename T> double Lattice<T>::total_mass() const {
+  if (compact_.ahead) return compact_mass(); // no need to copy the fluid out for this
   double mass = 0.0;
   for (int j = 0; j < ny_; ++j)
     for (int i = 0; i < nx_; ++i)

@@ -185,6 +185,7 @@ void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uin
 
 template <typename T> void Lattice<T>::stream_collide() {
   using namespace d2q9;
+  sync_dense();
   compact_.current = false; // it writes the dense array, not through f()
   const bool parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
   const bool forced = params_.body_force[0] != 0.0 || params_.body_force[1] != 0.0;

@@ -1,12 +1,15 @@
 // Compact steps (LatticeParams::compact_steps): a scene whose geometry stays put and that is at
 // most half fluid is stepped over its fluid nodes alone. The populations must come out bit for
 // bit as with the dense rows, through every phase of the AA pattern and across calls of step().
+#include "hf/errors.hpp"
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 namespace {
 
@@ -160,6 +163,86 @@ TEST(CompactSteps, AWriteBetweenCallsReachesTheNextCall) {
     }
   ASSERT_EQ(set, 5);
   expect_same(compact, dense);
+}
+
+TEST(CompactSteps, TheMassAfterACallIsTheDenseOneBitForBit) {
+  // Compact steps leave their populations in their own array until something reads the dense
+  // one; total_mass() adds them up there, in the dense sum's order, after calls that end in
+  // either phase of the AA pattern.
+  Lattice<double> compact = porous<double>(true, false);
+  Lattice<double> dense = porous<double>(false, false);
+  for (int n : {1, 2, 1, 3}) {
+    compact.step(n);
+    dense.step(n);
+    ASSERT_TRUE(compact.stepped_compact());
+    ASSERT_EQ(compact.total_mass(), dense.total_mass()) << "after " << compact.time_step();
+  }
+  Lattice<float> packed = packing<float>(true, true);
+  Lattice<float> rows = packing<float>(false, true);
+  for (int n : {3, 2}) {
+    packed.step(n);
+    rows.step(n);
+    ASSERT_EQ(packed.total_mass(), rows.total_mass()) << "after " << packed.time_step();
+  }
+  EXPECT_NE(dense.total_mass(), porous<double>(false, false).total_mass()); // the force adds none,
+  // but the sum rounds differently as the fluid moves: a mass from the wrong slots would show
+}
+
+TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
+  // Between calls the fluid is in the compact array alone; a new solid node, a new disc or a
+  // moved one makes the next call build new lists, from the fluid as the last call left it.
+  Lattice<double> compact = porous<double>(true, false);
+  Lattice<double> dense = porous<double>(false, false);
+  for (Lattice<double>* lat : {&compact, &dense}) {
+    lat->step(3);
+    for (int i = 10; i < 20; ++i) lat->set_solid(i, 41, true);
+  }
+  expect_same(compact, dense);
+  for (Lattice<double>* lat : {&compact, &dense}) lat->set_boundary(Side::Top, {BoundaryKind::Wall});
+  expect_same(compact, dense);
+  Lattice<double> discs = packing<double>(true, false);
+  Lattice<double> rows = packing<double>(false, false);
+  for (Lattice<double>* lat : {&discs, &rows}) {
+    lat->step(5);
+    lat->add_disc(Disc{30.5, 20.5, 0, 0, 0, 3.0});
+  }
+  expect_same(discs, rows);
+  // A moved disc covers and uncovers nodes at once (the mass is over the new fluid nodes), and has
+  // its links built again at the next step, by the dense rows.
+  for (Lattice<double>* lat : {&discs, &rows}) {
+    Disc d = lat->disc(0);
+    d.x += 1.0;
+    lat->update_disc(0, d);
+  }
+  ASSERT_EQ(discs.total_mass(), rows.total_mass());
+  discs.step(1);
+  rows.step(1);
+  EXPECT_FALSE(discs.stepped_compact());
+  for (int j = 0; j < rows.ny(); ++j)
+    for (int i = 0; i < rows.nx(); ++i)
+      ASSERT_EQ(discs.density(i, j), rows.density(i, j)) << i << ", " << j;
+}
+
+TEST(CompactSteps, AnUnstableStepIsReportedAsTheDenseRowsReportIt) {
+  // The health check finds the first bad node in the dense array, which the compact steps bring
+  // up to date for it: the message names the node and its density and velocity a step on.
+  auto message = [](bool compact) {
+    Lattice<double> lat = porous<double>(compact, false);
+    lat.step(3);
+    int i = 0;
+    while (lat.kind(i, 40) != NodeKind::Fluid) ++i;
+    lat.set_node_equilibrium(i, 40, 1.0, 0.3, 0.0); // Mach 0.52, past the limit of 0.3
+    try {
+      lat.step(10);
+    } catch (const hf::RunError& e) {
+      EXPECT_EQ(lat.stepped_compact(), compact);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string compact = message(true);
+  EXPECT_NE(compact.find("Mach number past the limit at node"), std::string::npos) << compact;
+  EXPECT_EQ(compact, message(false));
 }
 
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {

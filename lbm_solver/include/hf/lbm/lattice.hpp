@@ -134,13 +134,18 @@ private:
   }
   int column(std::size_t node) const { return static_cast<int>(node % stride_) - lead_; }
   int row(std::size_t node) const { return static_cast<int>(node / stride_) - 1; }
-  // Post-collision populations of direction a, indexed by node, whichever AA phase the array is in.
-  // Whoever may write them makes compact steps copy them in again.
+  // Post-collision populations of direction a, indexed by node, whichever AA phase the array is in,
+  // brought up to date from compact steps first. Whoever may write them makes compact steps copy
+  // them in again.
   T* f(int a) {
+    sync_dense();
     compact_.current = false;
     return pop_.data() + slot_offset(a, swapped_);
   }
-  const T* f(int a) const { return pop_.data() + slot_offset(a, swapped_); }
+  const T* f(int a) const {
+    sync_dense();
+    return pop_.data() + slot_offset(a, swapped_);
+  }
   // AA pattern (Bailey et al. 2009), one array updated in place. After an even step the value for
   // (a, x) sits at the node itself in the opposite direction's slot; after an odd step it has
   // already been streamed to the slot of direction a at x + e_a.
@@ -203,6 +208,11 @@ private:
   bool compact_eligible() const;                           // compact_steps.cpp
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
+  void copy_compact(bool in) const;                        // compact_steps.cpp
+  // The dense array as the compact steps left the fluid (compact_steps.cpp). Not for several
+  // threads at once: the readers that call it are the lattice's own, on one thread.
+  void sync_dense() const;
+  double compact_mass() const; // total_mass() from the compact array (compact_steps.cpp)
   void add_link_sums(int k, const LinkSums& s) {
     fx_sum_[k] += s.fx;
     fy_sum_[k] += s.fy;
@@ -221,7 +231,9 @@ private:
   int nx_, ny_;
   static constexpr int lead_ = 64 / sizeof(T);
   std::size_t stride_, n_;
-  AlignedBuffer<T> pop_;     // q * n_ populations, laid out as f() describes
+  // q * n_ populations, laid out as f() describes; mutable: the readers bring it up to date from
+  // the compact steps (sync_dense).
+  mutable AlignedBuffer<T> pop_;
   bool swapped_ = false;     // the AA phase: true after an even step
   AlignedBuffer<T> density_; // density of the fluid nodes at the last step, when density_valid_
   bool density_valid_ = false;
@@ -265,8 +277,12 @@ private:
     // (copying in costs about as much as two compact steps of a packing at f = 0.2, since it
     // touches every line of the dense array with a fluid node on it).
     bool current = false;
+    // f is ahead of the dense array: compact steps ran since they last copied f out. Copying out
+    // costs about as much as seven compact steps of the porous mask (bench, a profile), so it
+    // waits until something reads or writes the dense array, or changes the geometry.
+    bool ahead = false;
   };
-  Compact compact_;
+  mutable Compact compact_; // mutable: see pop_
   bool stepped_compact_ = false;
   static constexpr double max_compact_fraction = 0.5; // fluid nodes over all, for compact steps
   std::array<SideBoundary, 4> sides_;
