@@ -230,6 +230,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   void even_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
     T* const g = f;
     const auto n = static_cast<std::ptrdiff_t>(nf);
+    const CollisionCoefficients<T> cc = c; // else reloaded every iteration, past the stores
     T mu2 = max_u2;
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
@@ -238,7 +239,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < d2q9::q; ++a) fx[a] = g[a * n + k];
       T rho, u2;
-      collide<M>(fx, c, rho, u2);
+      collide<M>(fx, cc, rho, u2);
       // Each value leaves through the slot its opposite came in by (in place, AA pattern).
 #pragma GCC unroll 9
       for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];

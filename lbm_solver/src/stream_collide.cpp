@@ -42,6 +42,7 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
     }
     T* const rho_out = density;
     const std::uint8_t* const node_kind = kind;
+    const CollisionCoefficients<T> cc = c; // else reloaded every iteration, past the stores
     T mu2 = max_u2;
     std::int64_t nbad = 0;
 #pragma omp simd reduction(max : mu2) reduction(+ : nbad)
@@ -50,7 +51,7 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) fx[a] = s[a][x];
       T rho, u2;
-      collide<M>(fx, c, rho, u2);
+      collide<M>(fx, cc, rho, u2);
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
