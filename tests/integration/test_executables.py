@@ -102,7 +102,8 @@ class LbmSolver(unittest.TestCase):
 
     def test_compact_steps_give_the_dense_fields(self):
         # A channel 60 % solid: stepped over its fluid nodes alone (the default) or in dense rows,
-        # the written fields agree bit for bit.
+        # the written fields agree bit for bit, and so does the series, row by row (between
+        # outputs the compact steps keep the fluid in their own array).
         with tempfile.TemporaryDirectory() as d:
             mask = (np.random.default_rng(3).random((32, 4)) < 0.6).astype(float)
             with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
@@ -110,16 +111,19 @@ class LbmSolver(unittest.TestCase):
             text = read(case("poiseuille", "case.toml")).replace(
                 "end_time = 60.0", 'end_time = 5.0\nsolid_mask = "mask.h5:/solid"')
             path = write(d, "case.toml", text)
-            fields = []
+            fields, series = [], []
             for compact in ("true", "false"):
                 out = os.path.join(d, compact)
                 p = run([exe("lbm_solver"), path, "--set", "output.folder=" + out,
-                         "--set", "lbm.compact_steps=" + compact])
+                         "--set", "lbm.compact_steps=" + compact, "--set", "lbm.series_every=7"])
                 self.assertEqual(p.returncode, 0, p.stderr)
                 with h5py.File(os.path.join(out, "lbm.h5"), "r") as f:
                     last = f["fields"][sorted(f["fields"])[-1]]
                     fields.append((last["p"][...], last["u"][...]))
+                series.append(read(os.path.join(out, "lbm_series.csv")))
             self.assertGreater(np.abs(fields[1][1]).max(), 0.0)  # the fluid moves
+            self.assertGreater(series[0].count("\n"), 5)
+            self.assertEqual(series[0], series[1])
             self.assertTrue(np.array_equal(fields[0][0], fields[1][0]))
             self.assertTrue(np.array_equal(fields[0][1], fields[1][1]))
 
