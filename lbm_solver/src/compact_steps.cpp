@@ -34,6 +34,9 @@ template <typename T> bool Lattice<T>::compact_eligible() const {
   // Closed pores change which nodes are fluid as they open.
   if (!params_.compact_steps || params_.skip_closed || injection_.mode != InjectionMode::None)
     return false;
+  // Nodes a disc covered or released, not yet settled (a disc moved and back between calls): the
+  // dense step settles them.
+  if (!released_.empty() || !changed_.empty()) return false;
   // A disc at rest where its links were built: no wall term, no node changes side.
   for (int k = 0; k < disc_count(); ++k)
     if (pvx_[k] != 0.0 || pvy_[k] != 0.0 || pomega_[k] != 0.0 || px_[k] != bx_[k] ||
@@ -366,8 +369,7 @@ template <typename T> void Lattice<T>::copy_compact(bool in) const {
     }
 }
 
-template <typename T> void Lattice<T>::sync_dense() const {
-  if (!compact_.ahead) return;
+template <typename T> void Lattice<T>::copy_out_compact() const {
   copy_compact(false);
   compact_.ahead = false;
 }
@@ -457,8 +459,8 @@ template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
 template void Lattice<float>::copy_compact(bool) const;
 template void Lattice<double>::copy_compact(bool) const;
-template void Lattice<float>::sync_dense() const;
-template void Lattice<double>::sync_dense() const;
+template void Lattice<float>::copy_out_compact() const;
+template void Lattice<double>::copy_out_compact() const;
 template double Lattice<float>::compact_mass() const;
 template double Lattice<double>::compact_mass() const;
 

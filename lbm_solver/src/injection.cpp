@@ -13,7 +13,6 @@
 namespace hf::lbm {
 
 template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
-  sync_dense(); // the lattice goes back to dense steps, which need the fluid there
   if (inj.mode != InjectionMode::None) {
     auto require = [](bool ok, const std::string& what) {
       if (!ok) throw UsageError("lbm: injection " + what);

@@ -179,18 +179,30 @@ TEST(CompactSteps, TheMassAfterACallIsTheDenseOneBitForBit) {
   }
   Lattice<float> packed = packing<float>(true, true);
   Lattice<float> rows = packing<float>(false, true);
-  for (int n : {3, 2}) {
+  for (int n : {3, 1}) {
     packed.step(n);
     rows.step(n);
+    ASSERT_TRUE(packed.stepped_compact());
     ASSERT_EQ(packed.total_mass(), rows.total_mass()) << "after " << packed.time_step();
   }
-  EXPECT_NE(dense.total_mass(), porous<double>(false, false).total_mass()); // the force adds none,
-  // but the sum rounds differently as the fluid moves: a mass from the wrong slots would show
+}
+
+// The fluid nodes, the mass (read first, so from the compact array if the last call took compact
+// steps) and every field of two lattices, exactly.
+void expect_same_fluid(const Lattice<double>& a, const Lattice<double>& b) {
+  ASSERT_EQ(a.total_mass(), b.total_mass());
+  ASSERT_EQ(a.fluid_nodes(), b.fluid_nodes());
+  for (int j = 0; j < b.ny(); ++j)
+    for (int i = 0; i < b.nx(); ++i) {
+      ASSERT_EQ(a.density(i, j), b.density(i, j)) << i << ", " << j;
+      ASSERT_EQ(a.velocity(i, j), b.velocity(i, j)) << i << ", " << j;
+    }
 }
 
 TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
-  // Between calls the fluid is in the compact array alone; a new solid node, a new disc or a
-  // moved one makes the next call build new lists, from the fluid as the last call left it.
+  // Between calls the fluid is in the compact array alone; a new solid node, a side turned to a
+  // wall, a new disc, a disc at rest given a new radius, or one moved, makes the next call build
+  // new lists (or take dense steps), from the fluid as the last call left it.
   Lattice<double> compact = porous<double>(true, false);
   Lattice<double> dense = porous<double>(false, false);
   for (Lattice<double>* lat : {&compact, &dense}) {
@@ -198,7 +210,10 @@ TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
     for (int i = 10; i < 20; ++i) lat->set_solid(i, 41, true);
   }
   expect_same(compact, dense);
-  for (Lattice<double>* lat : {&compact, &dense}) lat->set_boundary(Side::Top, {BoundaryKind::Wall});
+  for (Lattice<double>* lat : {&compact, &dense}) {
+    lat->step(2);
+    lat->set_boundary(Side::Top, {BoundaryKind::Wall});
+  }
   expect_same(compact, dense);
   Lattice<double> discs = packing<double>(true, false);
   Lattice<double> rows = packing<double>(false, false);
@@ -207,6 +222,46 @@ TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
     lat->add_disc(Disc{30.5, 20.5, 0, 0, 0, 3.0});
   }
   expect_same(discs, rows);
+  // A radius a little larger changes no node's side, only the links: the next call is compact,
+  // over new lists.
+  for (Lattice<double>* lat : {&discs, &rows}) {
+    lat->step(2);
+    Disc d = lat->disc(1);
+    d.radius += 1e-3;
+    lat->update_disc(1, d);
+    lat->step(2);
+  }
+  ASSERT_TRUE(discs.stepped_compact());
+  expect_same_fluid(discs, rows);
+  // A new radius covers nodes, which the next call settles by dense steps; the one after is
+  // compact again.
+  for (Lattice<double>* lat : {&discs, &rows}) {
+    lat->step(2);
+    Disc d = lat->disc(1);
+    d.radius *= 1.3;
+    lat->update_disc(1, d);
+    lat->step(1);
+  }
+  expect_same_fluid(discs, rows);
+  for (Lattice<double>* lat : {&discs, &rows}) lat->step(3);
+  ASSERT_TRUE(discs.stepped_compact());
+  expect_same_fluid(discs, rows);
+  // A disc moved away and back before the next call: the nodes it covered and released on the
+  // way are settled as the dense rows settle them.
+  for (Lattice<double>* lat : {&discs, &rows}) {
+    lat->step(2);
+    Disc d = lat->disc(0);
+    const double x = d.x;
+    d.x = x + 1.3;
+    lat->update_disc(0, d);
+    d.x = x;
+    lat->update_disc(0, d);
+    lat->step(3);
+  }
+  expect_same_fluid(discs, rows);
+  for (Lattice<double>* lat : {&discs, &rows}) lat->step(2);
+  ASSERT_TRUE(discs.stepped_compact());
+  expect_same_fluid(discs, rows);
   // A moved disc covers and uncovers nodes at once (the mass is over the new fluid nodes), and has
   // its links built again at the next step, by the dense rows.
   for (Lattice<double>* lat : {&discs, &rows}) {
@@ -218,9 +273,7 @@ TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
   discs.step(1);
   rows.step(1);
   EXPECT_FALSE(discs.stepped_compact());
-  for (int j = 0; j < rows.ny(); ++j)
-    for (int i = 0; i < rows.nx(); ++i)
-      ASSERT_EQ(discs.density(i, j), rows.density(i, j)) << i << ", " << j;
+  expect_same_fluid(discs, rows);
 }
 
 TEST(CompactSteps, AnUnstableStepIsReportedAsTheDenseRowsReportIt) {

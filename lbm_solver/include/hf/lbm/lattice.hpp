@@ -69,7 +69,9 @@ public:
   void reset_forces();
   std::int64_t force_steps() const { return force_steps_; }
 
-  // Fields at the last step. Non-fluid nodes report rho0 and zero velocity.
+  // Fields at the last step. Non-fluid nodes report rho0 and zero velocity. After compact steps
+  // the first reader copies the fluid into the dense array, so these are not for several threads
+  // at once.
   int nx() const { return nx_; }
   int ny() const { return ny_; }
   NodeKind kind(int i, int j) const { return static_cast<NodeKind>(kind_[index(i, j)]); }
@@ -209,9 +211,12 @@ private:
   void build_compact();                                    // compact_steps.cpp
   void compact_step(int n);                                // compact_steps.cpp
   void copy_compact(bool in) const;                        // compact_steps.cpp
-  // The dense array as the compact steps left the fluid (compact_steps.cpp). Not for several
-  // threads at once: the readers that call it are the lattice's own, on one thread.
-  void sync_dense() const;
+  // The dense array as the compact steps left the fluid. Not for several threads at once (see
+  // the fields above).
+  void sync_dense() const {
+    if (compact_.ahead) copy_out_compact();
+  }
+  void copy_out_compact() const; // compact_steps.cpp
   double compact_mass() const; // total_mass() from the compact array (compact_steps.cpp)
   void add_link_sums(int k, const LinkSums& s) {
     fx_sum_[k] += s.fx;
