@@ -69,6 +69,18 @@ Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int thre
       nx, ny, threads);
 }
 
+// The fluid nodes, the mass (read first, so from the compact array if the last call took compact
+// steps) and every field of two lattices, exactly.
+template <typename T> void expect_same_fluid(const Lattice<T>& a, const Lattice<T>& b) {
+  ASSERT_EQ(a.total_mass(), b.total_mass());
+  ASSERT_EQ(a.fluid_nodes(), b.fluid_nodes());
+  for (int j = 0; j < b.ny(); ++j)
+    for (int i = 0; i < b.nx(); ++i) {
+      ASSERT_EQ(a.density(i, j), b.density(i, j)) << i << ", " << j;
+      ASSERT_EQ(a.velocity(i, j), b.velocity(i, j)) << i << ", " << j;
+    }
+}
+
 // Step both lattices by calls of odd and even lengths (both AA phases start and end a call) and
 // compare every field and every disc's force, torque and drag, exactly.
 template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
@@ -79,11 +91,7 @@ template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
     dense.step(n);
     ASSERT_TRUE(compact.stepped_compact());
     ASSERT_FALSE(dense.stepped_compact());
-    for (int j = 0; j < dense.ny(); ++j)
-      for (int i = 0; i < dense.nx(); ++i) {
-        ASSERT_EQ(compact.density(i, j), dense.density(i, j)) << i << ", " << j;
-        ASSERT_EQ(compact.velocity(i, j), dense.velocity(i, j)) << i << ", " << j;
-      }
+    ASSERT_NO_FATAL_FAILURE(expect_same_fluid(compact, dense));
     for (int k = 0; k < dense.disc_count(); ++k) {
       ASSERT_EQ(compact.felt_fluid(k), dense.felt_fluid(k)) << "disc " << k;
       ASSERT_EQ(compact.force(k), dense.force(k)) << "disc " << k;
@@ -185,18 +193,6 @@ TEST(CompactSteps, TheMassAfterACallIsTheDenseOneBitForBit) {
     ASSERT_TRUE(packed.stepped_compact());
     ASSERT_EQ(packed.total_mass(), rows.total_mass()) << "after " << packed.time_step();
   }
-}
-
-// The fluid nodes, the mass (read first, so from the compact array if the last call took compact
-// steps) and every field of two lattices, exactly.
-void expect_same_fluid(const Lattice<double>& a, const Lattice<double>& b) {
-  ASSERT_EQ(a.total_mass(), b.total_mass());
-  ASSERT_EQ(a.fluid_nodes(), b.fluid_nodes());
-  for (int j = 0; j < b.ny(); ++j)
-    for (int i = 0; i < b.nx(); ++i) {
-      ASSERT_EQ(a.density(i, j), b.density(i, j)) << i << ", " << j;
-      ASSERT_EQ(a.velocity(i, j), b.velocity(i, j)) << i << ", " << j;
-    }
 }
 
 TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
