@@ -369,11 +369,6 @@ template <typename T> void Lattice<T>::copy_compact(bool in) const {
     }
 }
 
-template <typename T> void Lattice<T>::copy_out_compact() const {
-  copy_compact(false);
-  compact_.ahead = false;
-}
-
 // The sum total_mass() takes over the dense array, in its order (node by node along the rows,
 // direction by direction), of the same values: bit for bit the same. f(a) at node k is slot
 // opp(a) of k before an odd step; before an even step it has streamed on to where the odd table
@@ -459,8 +454,6 @@ template void Lattice<float>::compact_step(int);
 template void Lattice<double>::compact_step(int);
 template void Lattice<float>::copy_compact(bool) const;
 template void Lattice<double>::copy_compact(bool) const;
-template void Lattice<float>::copy_out_compact() const;
-template void Lattice<double>::copy_out_compact() const;
 template double Lattice<float>::compact_mass() const;
 template double Lattice<double>::compact_mass() const;
 

@@ -214,9 +214,10 @@ private:
   // The dense array as the compact steps left the fluid. Not for several threads at once (see
   // the fields above).
   void sync_dense() const {
-    if (compact_.ahead) copy_out_compact();
+    if (!compact_.ahead) return;
+    copy_compact(false);
+    compact_.ahead = false;
   }
-  void copy_out_compact() const; // compact_steps.cpp
   double compact_mass() const; // total_mass() from the compact array (compact_steps.cpp)
   void add_link_sums(int k, const LinkSums& s) {
     fx_sum_[k] += s.fx;
