@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <type_traits>
 
 namespace hf::lbm {
@@ -45,21 +46,39 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
     const CollisionCoefficients<T> cc = c; // else reloaded every iteration, past the stores
     T mu2 = max_u2;
     std::int64_t nbad = 0;
-#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
-    for (std::ptrdiff_t x = begin; x < end; ++x) {
+    // One node: collide and store; rho and |u|^2 for the health check.
+    auto node = [&](std::ptrdiff_t x, T& rho, T& u2) {
       T fx[q];
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) fx[a] = s[a][x];
-      T rho, u2;
       collide<M>(fx, cc, rho, u2);
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) d[a][x] = fx[a];
       if constexpr (StoreDensity) rho_out[x] = rho;
-      if constexpr (Widened) {
-        const bool counted = node_kind[x] == 0;
-        mu2 = std::max(mu2, counted ? u2 : T(0));
-        nbad += counted & bad_node(rho, u2);
-      } else {
+    };
+    if constexpr (Widened) {
+      // The kinds first, as values of T, a chunk at a time: read as bytes in the loop below they
+      // made the compiler take 64 nodes an iteration, spilling its registers, and leave up to
+      // 63 nodes of every run to a scalar loop.
+      constexpr std::ptrdiff_t chunk = 256;
+      for (std::ptrdiff_t x0 = begin; x0 < end; x0 += chunk) {
+        const std::ptrdiff_t n = std::min(chunk, end - x0);
+        alignas(64) T fluid[chunk];
+        for (std::ptrdiff_t l = 0; l < n; ++l) fluid[l] = node_kind[x0 + l] == 0 ? T(1) : T(0);
+#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
+        for (std::ptrdiff_t l = 0; l < n; ++l) {
+          T rho, u2;
+          node(x0 + l, rho, u2);
+          const bool counted = fluid[l] != T(0);
+          mu2 = std::max(mu2, counted ? u2 : T(0));
+          nbad += counted & bad_node(rho, u2);
+        }
+      }
+    } else {
+#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
+      for (std::ptrdiff_t x = begin; x < end; ++x) {
+        T rho, u2;
+        node(x, rho, u2);
         mu2 = std::max(mu2, u2);
         nbad += bad_node(rho, u2);
       }
