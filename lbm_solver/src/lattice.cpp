@@ -177,13 +177,18 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
 
 template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
   sync_dense(); // the compact steps' nodes and slots are those of the old geometry
-  require(k >= 0 && k < disc_count(), "update_disc: no disc " + std::to_string(k));
-  const std::string name = "disc " + std::to_string(k);
-  require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
-  require(std::isfinite(d.x) && std::isfinite(d.y) && d.x >= 0.0 && d.x <= nx_ && d.y >= 0.0 &&
-              d.y <= ny_,
-          name + ": centre outside the domain");
-  require(bool(pinverse_[k]) == d.inverse, name + ": cannot change between disc and inverse disc");
+  // Called for every particle every window: a message is built only when a check fails (built
+  // every time, its strings took 4 % of the LBM solver's samples in borehole_small).
+  if (k < 0 || k >= disc_count()) require(false, "update_disc: no disc " + std::to_string(k));
+  const char* fault = nullptr;
+  if (!(std::isfinite(d.radius) && d.radius > 0.0))
+    fault = "radius must be positive";
+  else if (!(std::isfinite(d.x) && std::isfinite(d.y) && d.x >= 0.0 && d.x <= nx_ && d.y >= 0.0 &&
+             d.y <= ny_))
+    fault = "centre outside the domain";
+  else if (bool(pinverse_[k]) != d.inverse)
+    fault = "cannot change between disc and inverse disc";
+  if (fault != nullptr) require(false, "disc " + std::to_string(k) + ": " + fault);
   // Called for every particle every window: sqrt, not hypot (no overflow to guard against here,
   // the centre was checked above).
   const double jx = d.x - px_[k], jy = d.y - py_[k];

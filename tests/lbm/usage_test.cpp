@@ -71,6 +71,34 @@ TEST(Usage, DiscOutsideDomainRefused) {
   EXPECT_THROW(lat.add_disc(Disc{8.0, 8.0, 0, 0, 0, -1.0}), hf::UsageError);
 }
 
+// A coupled DEM moves its discs through update_disc every window: each bad value is refused
+// with the disc and the reason, and the disc stays where it was.
+TEST(Usage, BadDiscUpdateRefused) {
+  Lattice<double> lat(small());
+  lat.add_disc(Disc{8.0, 8.0, 0, 0, 0, 2.0});
+  struct Case {
+    Disc disc;
+    int k;
+    const char* reason;
+  };
+  const Case cases[] = {
+      {Disc{8.0, 8.0, 0, 0, 0, 2.0}, 1, "no disc 1"},
+      {Disc{8.0, 8.0, 0, 0, 0, -1.0}, 0, "disc 0: radius must be positive"},
+      {Disc{8.0, 8.0, 0, 0, 0, std::nan("")}, 0, "disc 0: radius must be positive"},
+      {Disc{20.0, 8.0, 0, 0, 0, 2.0}, 0, "disc 0: centre outside the domain"},
+      {Disc{8.0, std::nan(""), 0, 0, 0, 2.0}, 0, "disc 0: centre outside the domain"},
+      {Disc{8.0, 8.0, 0, 0, 0, 2.0, true}, 0, "disc 0: cannot change between disc and inverse"},
+  };
+  for (const Case& c : cases) {
+    const std::string m = message_of<hf::UsageError>([&] { lat.update_disc(c.k, c.disc); });
+    EXPECT_NE(m.find(c.reason), std::string::npos) << m;
+  }
+  EXPECT_EQ(lat.disc(0).x, 8.0);
+  EXPECT_EQ(lat.disc(0).radius, 2.0);
+  lat.update_disc(0, Disc{8.5, 8.0, 0.01, 0, 0, 2.0});
+  EXPECT_EQ(lat.disc(0).x, 8.5);
+}
+
 TEST(Usage, BoundaryFasterThanMachLimitRefused) {
   Lattice<double> lat(small());
   const std::string m = message_of<hf::UsageError>([&] {
