@@ -178,7 +178,8 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
 template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
   sync_dense(); // the compact steps' nodes and slots are those of the old geometry
   // Called for every particle every window: a message is built only when a check fails (built
-  // every time, its strings took 4 % of the LBM solver's samples in borehole_small).
+  // every time, it and the string and heap calls under it took 6.6 % of all samples of a
+  // borehole_small run, 1.2 % after).
   if (k < 0 || k >= disc_count()) require(false, "update_disc: no disc " + std::to_string(k));
   const char* fault = nullptr;
   if (!(std::isfinite(d.radius) && d.radius > 0.0))
