@@ -300,14 +300,34 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     V mu2v(max_u2);
     std::int64_t nbad = 0;
     alignas(64) T buf[q][block];
+    auto live_at = [&](std::ptrdiff_t l) {
+      return m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
+    };
+    // The next vector's slots are gathered before this vector's collision, so that their waits
+    // on the cache overlap its arithmetic: in a profile of porous_mask the samples sat on the
+    // instructions after the gathers and after the division that waits for them. No slot the
+    // next vector reads is one this vector writes (its rest slots here, the others in
+    // store_slots after the block), so the values are the same. Bench porous_mask, one thread,
+    // old and new binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians
+    // (two vectors ahead: no better).
+    V ahead[q];
+    auto fetch = [&](std::ptrdiff_t l) {
+      const std::ptrdiff_t k = k0 + l;
+      const Mask live = live_at(l);
+      // A fluid at rest in the lanes past the last node.
+      ahead[0] = V::load(g + k, live, V(w[0]));
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a)
+        ahead[a] = gather_lanes(V(w[a]), live, table + (a - 1) * n + k, g);
+    };
+    fetch(0);
     for (std::ptrdiff_t l = 0; l < m; l += width) {
       const std::ptrdiff_t k = k0 + l;
-      const Mask live = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
+      const Mask live = live_at(l);
       V fx[q];
-      // A fluid at rest in the lanes past the last node.
-      fx[0] = V::load(g + k, live, V(w[0]));
-#pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) fx[a] = gather_lanes(V(w[a]), live, table + (a - 1) * n + k, g);
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = ahead[a];
+      if (l + width < m) fetch(l + width);
       collide_lanes<M>(fx, cv, live, mu2v, nbad);
       fx[0].store(g + k, live);
 #pragma GCC unroll 8
