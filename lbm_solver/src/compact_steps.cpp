@@ -4,12 +4,12 @@
 // of fluid; here the fluid nodes are one list, updated in place in the AA pattern (Bailey et al.
 // 2009) like the dense lattice: even steps read and write a node's own nine slots, contiguous;
 // odd steps go through one table of the eight slots each node reads (and writes back), with plain
-// bounce-back and the periodic wrap folded in. The nodes go in blocks, and just before a block
-// the disc links whose first node is in it overwrite the bounced-back value with Yu et al.'s,
-// while their slots are about to be needed in the cache anyway (as a pass of its own before the
-// step, disc by disc, the links cost about twice the step itself). The arithmetic is the dense
-// passes', so the populations and forces come out bit for bit the same; the dense array is the
-// state between calls.
+// bounce-back and the periodic wrap folded in. The nodes go in blocks, and right after a block
+// the disc links whose later node is in it overwrite the bounced-back value with Yu et al.'s for
+// the next step, while the slots their nodes have just written are in the cache (as a pass of its
+// own before the step, disc by disc, the links cost about twice the step itself). The arithmetic
+// is the dense passes', so the populations and forces come out bit for bit the same; the dense
+// array is the state between calls, as the dense step leaves it: before the links.
 #include "hf/lbm/lattice.hpp"
 
 #include "collision.hpp"
@@ -95,8 +95,9 @@ template <typename T> void Lattice<T>::build_compact() {
   // value arriving at y in direction a is in slot a at y. So f_in (towards the wall, bounced back)
   // is slot opp(a) at x_f in both phases; x_f's value away from the wall and x_ff's towards it are
   // slot a at x_f and slot opp(a) at x_ff, one way round before odd steps and the other before
-  // even ones. In both phases the slots a link reads and writes are those x_f and x_ff update, so
-  // the link can run just before the sweep reaches the first of the two (its key).
+  // even ones. In both phases the slots a link reads and writes are those x_f and x_ff update, and
+  // no other node's, so the link can run any time between the step of the later of the two (its
+  // key) and the next step of the earlier.
   CompactLinks& cl = c.links;
   cl = CompactLinks{};
   const int nd = disc_count();
@@ -125,7 +126,7 @@ template <typename T> void Lattice<T>::build_compact() {
     }
   cl.pair.assign(updates.size(), 0.0);
   // The sweep goes in one part per thread. A link whose second node lies in a later part than
-  // its first runs before the sweep (early); the others in the order of their first node.
+  // its first runs before the sweep (early); the others in the order of their later node.
   const std::size_t blocks = (nf + compact_block - 1) / compact_block;
   cl.parts = threads();
   auto end_of_part = [&](std::size_t key) {
@@ -133,7 +134,10 @@ template <typename T> void Lattice<T>::build_compact() {
     while (part_first_block(blocks, part + 1, cl.parts) * compact_block <= key) ++part;
     return part_first_block(blocks, part + 1, cl.parts) * compact_block;
   };
-  for (Update& u : updates) u.early = std::size_t(u.last) >= end_of_part(std::size_t(u.key));
+  for (Update& u : updates) {
+    u.early = std::size_t(u.last) >= end_of_part(std::size_t(u.key));
+    u.key = u.last;
+  }
   std::stable_sort(updates.begin(), updates.end(), [](const Update& u, const Update& v) {
     return u.early != v.early ? u.early : u.key < v.key;
   });
@@ -150,6 +154,7 @@ template <typename T> void Lattice<T>::build_compact() {
     cl.arrived.push_back(u.arrived);
     cl.near.push_back(u.near);
   }
+  cl.saved.assign(updates.size(), T(0));
   cl.block_first[0] = cl.early;
   for (std::size_t b = 0; b < blocks; ++b) cl.block_first[b + 1] += cl.block_first[b];
   c.f = AlignedBuffer<T>(q * nf);
@@ -159,23 +164,13 @@ template <typename T> void Lattice<T>::build_compact() {
 
 namespace {
 
-// Links ahead whose slots are fetched (bench porous, one thread, five alternating runs: 2.55 f
-// against 2.65 without; 16 and 64 the same as 32).
-constexpr std::size_t link_prefetch = 32;
-
-// Disc link updates [u0, u1) of CompactLinks `cl`: Yu et al.'s value written over the bounced-back
-// one, and f_in + f_out added to the update's sum.
+// Disc link updates [u0, u1) of CompactLinks `cl` before an odd step (Odd) or an even one: Yu et
+// al.'s value written over the bounced-back one, and f_in + f_out added to the update's sum; with
+// `saved`, f_in kept there too, for undo_links.
 template <bool Odd, typename Links, typename T>
-void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_t u1) {
+void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1) {
   for (std::int32_t u = u0; u < u1; ++u) {
     const auto at = static_cast<std::size_t>(u);
-    // The slots of the links a little ahead, the next block's included: they are not in the cache
-    // yet, their nodes' step comes later.
-    if (at + link_prefetch < cl.in.size()) {
-      __builtin_prefetch(g + cl.in[at + link_prefetch], 1);
-      __builtin_prefetch(g + cl.own[at + link_prefetch]);
-      __builtin_prefetch(g + cl.far[at + link_prefetch]);
-    }
     const auto in = static_cast<std::size_t>(cl.in[at]);
     const auto own = static_cast<std::size_t>(cl.own[at]);
     const auto far = static_cast<std::size_t>(cl.far[at]);
@@ -185,6 +180,20 @@ void run_links(const Links& cl, T* g, double* pair, std::int32_t u0, std::int32_
     const T f_out = link_out(lw, f_arrived, f_in, f_away, T(0));
     g[in] = f_out;
     pair[at] += double(f_in) + double(f_out);
+    if (saved) saved[at] = f_in;
+  }
+}
+
+// Takes back the links [u0, u1) that run_links ran with `saved`: f_in back in its slot and out of
+// the sums (to round-off: the sums are those of the steps before, less what was added).
+template <typename Links, typename T>
+void undo_links(const Links& cl, T* g, double* pair, const T* saved, std::int32_t u0,
+                std::int32_t u1) {
+  for (std::int32_t u = u0; u < u1; ++u) {
+    const auto at = static_cast<std::size_t>(u);
+    const auto in = static_cast<std::size_t>(cl.in[at]);
+    pair[at] -= double(saved[at]) + double(g[in]);
+    g[in] = saved[at];
   }
 }
 
@@ -195,11 +204,20 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   CollisionCoefficients<T> c;
   static constexpr auto block = static_cast<std::ptrdiff_t>(compact_block);
 
-  // One step over every fluid node, block by block, each block's disc links just before it;
-  // returns the max |u|^2 and the count of bad nodes, as the dense bulk pass does.
+  // One step over every fluid node, block by block; returns the max |u|^2 and the count of bad
+  // nodes, as the dense bulk pass does. The links that cross from one thread's part to another's
+  // run before the sweep; the others, in the first step of a call, before their part, and for
+  // each later step right after the block of their later node in the step before, while the
+  // slots they read are in the cache. The last step runs none for the next: between calls the
+  // state is before the links, as the dense step expects it. Links run for the next step keep
+  // their f_in in `saved`, so that a step that stops the call can take them back. Bench porous,
+  // one thread, old and new binaries at once, one per core, six pairs: 117.4 to 126.0 MLUPS,
+  // medians, against the links just before the block of their earlier node, which waited on
+  // their slots with 32 links ahead fetched (in the new order 112.1 with them fetched against
+  // 121.4 without; without the store to `saved`, 129.6 against 126.2).
   template <typename Links>
-  void operator()(const Links& cl, double* pair, int threads, bool parallel, T& max_u2,
-                  std::int64_t& bad) const {
+  void operator()(const Links& cl, double* pair, T* saved, int threads, bool parallel, bool first,
+                  bool last, T& max_u2, std::int64_t& bad) const {
     T mu2 = T(0);
     std::int64_t nbad = 0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
@@ -207,21 +225,25 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 #pragma omp parallel num_threads(threads) if (parallel) reduction(max : mu2) reduction(+ : nbad)
     {
 #pragma omp single
-      run_links<Odd>(cl, f, pair, 0, cl.early);
+      run_links<Odd>(cl, f, pair, static_cast<T*>(nullptr), 0, cl.early);
 #pragma omp for schedule(static, 1)
       for (int part = 0; part < cl.parts; ++part) {
+        const auto b0 = static_cast<std::ptrdiff_t>(
+            part_first_block(std::size_t(blocks), std::size_t(part), cl.parts));
         const auto b1 = static_cast<std::ptrdiff_t>(
             part_first_block(std::size_t(blocks), std::size_t(part) + 1, cl.parts));
-        for (auto b = static_cast<std::ptrdiff_t>(
-                 part_first_block(std::size_t(blocks), std::size_t(part), cl.parts));
-             b < b1; ++b) {
-          run_links<Odd>(cl, f, pair, cl.block_first[std::size_t(b)],
-                         cl.block_first[std::size_t(b) + 1]);
+        if (first)
+          run_links<Odd>(cl, f, pair, static_cast<T*>(nullptr), cl.block_first[std::size_t(b0)],
+                         cl.block_first[std::size_t(b1)]);
+        for (auto b = b0; b < b1; ++b) {
           const std::ptrdiff_t k0 = b * block, k1 = std::min(n, k0 + block);
           if constexpr (Odd)
             odd_block(k0, k1, mu2, nbad);
           else
             even_block(k0, k1, mu2, nbad);
+          if (!last)
+            run_links<!Odd>(cl, f, pair, saved, cl.block_first[std::size_t(b)],
+                            cl.block_first[std::size_t(b) + 1]);
         }
       }
     }
@@ -441,7 +463,8 @@ template <typename T> void Lattice<T>::compact_step(int n) {
         kernel.odd = c.odd.data();
         kernel.nf = nf;
         kernel.c = coefficients;
-        kernel(c.links, c.links.pair.data(), threads(), parallel, mu2, bad_nodes_);
+        kernel(c.links, c.links.pair.data(), c.links.saved.data(), threads(), parallel, s == 0,
+               s + 1 == n, mu2, bad_nodes_);
       };
       with_model(forced, params_.collision == Collision::Bgk, [&](auto model) {
         using M = decltype(model);
@@ -453,6 +476,11 @@ template <typename T> void Lattice<T>::compact_step(int n) {
       ++done;
       c.ahead = true;
       max_u2_ = double(mu2);
+      // A step that stops the call takes back the links it ran for the next one, which the dense
+      // step would not have run.
+      if (s + 1 < n && !last_step_sound())
+        undo_links(c.links, c.f.data(), c.links.pair.data(), c.links.saved.data(), c.links.early,
+                   static_cast<std::int32_t>(c.links.in.size()));
       swapped_ = !swapped_;
       ++step_;
       ++force_steps_;

@@ -6,10 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -292,6 +295,45 @@ TEST(CompactSteps, AnUnstableStepIsReportedAsTheDenseRowsReportIt) {
   const std::string compact = message(true);
   EXPECT_NE(compact.find("Mach number past the limit at node"), std::string::npos) << compact;
   EXPECT_EQ(compact, message(false));
+}
+
+TEST(CompactSteps, AStepThatStopsACallLeavesTheFluidOfTheDenseRows) {
+  // Compact steps run a step's disc links in the step before, right after the block of their
+  // later node; the step that stops the call takes them back, so the fluid is the dense rows'
+  // after the same steps, bit for bit, with the same error. On one thread and on two, where the
+  // links across the two parts run before the sweep instead.
+  for (const auto [nx, ny, threads] : {std::array<int, 3>{96, 80, 0}, {384, 256, 2}}) {
+    SCOPED_TRACE(threads);
+    auto stopped = [&](bool compact) {
+      Lattice<double> lat = packing<double>(compact, false, nx, ny, threads);
+      lat.step(3);
+      int i = 0;
+      while (lat.kind(i, 40) != NodeKind::Fluid) ++i;
+      lat.set_node_equilibrium(i, 40, 1.0, 0.45, 0.0); // Mach 0.78, past the limit of 0.3
+      std::string error = "no error";
+      try {
+        lat.step(10);
+      } catch (const hf::RunError& e) {
+        error = e.what();
+      }
+      EXPECT_EQ(lat.stepped_compact(), compact);
+      return std::pair{std::move(lat), error};
+    };
+    auto [compact, compact_error] = stopped(true);
+    auto [rows, rows_error] = stopped(false);
+    EXPECT_NE(compact_error.find("lbm: unstable at step 4"), std::string::npos) << compact_error;
+    EXPECT_EQ(compact_error, rows_error);
+    expect_same_fluid(compact, rows);
+    // The sums lose what the step added to them to round-off.
+    double scale = 0.0;
+    for (int k = 0; k < rows.disc_count(); ++k)
+      scale = std::max({scale, std::abs(rows.force(k)[0]), std::abs(rows.force(k)[1])});
+    ASSERT_GT(scale, 0.0);
+    for (int k = 0; k < rows.disc_count(); ++k) {
+      EXPECT_NEAR(compact.force(k)[0], rows.force(k)[0], 1e-12 * scale) << k;
+      EXPECT_NEAR(compact.force(k)[1], rows.force(k)[1], 1e-12 * scale) << k;
+    }
+  }
 }
 
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {
