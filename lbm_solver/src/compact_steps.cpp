@@ -288,9 +288,8 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[table[(a - 1) * n + k0 + l]];
     }
   }
-  // Each value of nodes [k0, k0 + m) but the rest leaves through the slot its opposite came in
-  // by (in place, AA pattern), by scalar stores (the compiler would make them scatters, which
-  // cost more: below).
+  // Odd steps without AVX-512: each value of nodes [k0, k0 + m) but the rest leaves through the
+  // slot its opposite came in by (in place, AA pattern), by scalar stores.
   __attribute__((optimize("no-tree-vectorize"), noinline)) static void
   store_slots(T* g, const std::int32_t* table, std::ptrdiff_t n, std::ptrdiff_t k0,
               std::ptrdiff_t m, const T (&buf)[d2q9::q][block]) {
@@ -301,12 +300,14 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   }
   // Odd steps, nodes [k0, k1): each node's slots through the table (direction by direction, so
   // that one vector of indices serves one lane per node), the collision in whole vectors as the
-  // dense odd pass does it (so that both round alike), the values back through a buffer in L1.
+  // dense odd pass does it (so that both round alike), the values back through the same table.
   // With AVX-512 the loads are gathers, which on the Intel Xeon beat scalar loads (bench
   // porous_mask, one thread, old and new binaries at once, one per core, four pairs: 142 against
-  // 118 MLUPS, medians, with scatters for the stores); the stores stay scalar, which beat
-  // scatters (150 against 142 MLUPS, eight pairs). Flattened: left to itself the compiler calls
-  // the forced collision once per vector (121 against 110 MLUPS, the same way).
+  // 118 MLUPS, medians, with scatters for the stores), and so are the stores: scalar stores from
+  // a buffer in L1 beat scatters (150 against 142 MLUPS, eight pairs) until the next vector's
+  // gathers went before this vector's collision (below), then scatters beat them (187.9 against
+  // 181.2 MLUPS, six pairs). Flattened: left to itself the compiler calls the forced collision
+  // once per vector (121 against 110 MLUPS, the same way).
   [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
                                   std::int64_t& bad) const {
     using namespace d2q9;
@@ -321,17 +322,16 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     const CollisionCoefficients<V> cv = broadcast(c);
     V mu2v(max_u2);
     std::int64_t nbad = 0;
-    alignas(64) T buf[q][block];
     auto live_at = [&](std::ptrdiff_t l) {
       return m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
     };
     // The next vector's slots are gathered before this vector's collision, so that their waits
     // on the cache overlap its arithmetic: in a profile of porous_mask the samples sat on the
     // instructions after the gathers and after the division that waits for them. No slot the
-    // next vector reads is one this vector writes (its rest slots here, the others in
-    // store_slots after the block), so the values are the same. Bench porous_mask, one thread,
-    // old and new binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians
-    // (two vectors ahead: no better).
+    // next vector reads is one this vector writes (each slot has one node that reads and writes
+    // it in a step), so the values are the same. Bench porous_mask, one thread, old and new
+    // binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians (two vectors
+    // ahead: no better).
     V ahead[q];
     auto fetch = [&](std::ptrdiff_t l) {
       const std::ptrdiff_t k = k0 + l;
@@ -353,9 +353,8 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       collide_lanes<M>(fx, cv, live, mu2v, nbad);
       fx[0].store(g + k, live);
 #pragma GCC unroll 8
-      for (int a = 1; a < q; ++a) fx[a].store(buf[a] + l);
+      for (int a = 1; a < q; ++a) scatter_lanes(fx[a], live, table + (opposite[a] - 1) * n + k, g);
     }
-    store_slots(g, table, n, k0, m, buf);
     const T mu2 = max_lane(mu2v);
 #else
     alignas(64) T buf[q][block];

@@ -17,12 +17,8 @@ namespace hf::lbm {
 
 // GCC's vector types; the attribute must name a concrete element type.
 template <typename T> struct RawVec512;
-template <> struct RawVec512<double> {
-  typedef double type __attribute__((vector_size(64)));
-};
-template <> struct RawVec512<float> {
-  typedef float type __attribute__((vector_size(64)));
-};
+template <> struct RawVec512<double> { typedef double type __attribute__((vector_size(64))); };
+template <> struct RawVec512<float> { typedef float type __attribute__((vector_size(64))); };
 
 template <typename T> struct Vec512 {
   static constexpr int lanes = 64 / sizeof(T);
@@ -85,6 +81,15 @@ Vec512<T> gather_lanes(Vec512<T> src, typename Vec512<T>::Mask m, const std::int
         _mm512_mask_i32gather_ps(__m512(src.v), m, _mm512_maskz_loadu_epi32(m, idx), base, 4));
 }
 
+// v's lanes set in m to base[idx[i]]; idx holds one 32-bit index a lane, read only where m is set.
+template <typename T>
+void scatter_lanes(Vec512<T> v, typename Vec512<T>::Mask m, const std::int32_t* idx, T* base) {
+  if constexpr (sizeof(T) == 8)
+    _mm512_mask_i32scatter_pd(base, m, half_indices(m, idx), __m512d(v.v), 8);
+  else
+    _mm512_mask_i32scatter_ps(base, m, _mm512_maskz_loadu_epi32(m, idx), __m512(v.v), 4);
+}
+
 // The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
 // hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.
 // valign with an immediate: no index vector to keep in a register, as the compiler's own
@@ -124,8 +129,7 @@ template <typename T> typename Vec512<T>::Mask zero_byte_lanes(const std::uint8_
 }
 
 // max(m, u2) lane by lane where sel is set, m elsewhere; a NaN in u2 keeps m, as std::max does.
-template <typename T>
-Vec512<T> max_where(Vec512<T> m, typename Vec512<T>::Mask sel, Vec512<T> u2) {
+template <typename T> Vec512<T> max_where(Vec512<T> m, typename Vec512<T>::Mask sel, Vec512<T> u2) {
   using Raw = typename Vec512<T>::Raw;
   if constexpr (sizeof(T) == 8)
     return Raw(_mm512_mask_max_pd(__m512d(m.v), sel, __m512d(u2.v), __m512d(m.v)));
