@@ -164,11 +164,56 @@ template <typename T> void Lattice<T>::build_compact() {
 
 namespace {
 
+#if defined(__AVX512F__)
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_*(), which -Wmaybe-uninitialized takes
+// for an uninitialized read (GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// pair[l] += double(f_in[l]) + double(f_out[l]) for each lane l, as the scalar loop adds them.
+template <typename T> void add_pair_sums(double* pair, Vec512<T> f_in, Vec512<T> f_out) {
+  if constexpr (sizeof(T) == 8) {
+    (Vec512<double>::loadu(pair) + (f_in + f_out)).storeu(pair);
+  } else {
+    const __m512 in = f_in.v, out = f_out.v;
+    const __m256 halves[2][2] = {{_mm512_castps512_ps256(in), _mm512_castps512_ps256(out)},
+                                 {_mm512_castps512_ps256(_mm512_shuffle_f32x4(in, in, 0xee)),
+                                  _mm512_castps512_ps256(_mm512_shuffle_f32x4(out, out, 0xee))}};
+    for (int h = 0; h < 2; ++h) {
+      const __m512d sum =
+          _mm512_add_pd(_mm512_cvtps_pd(halves[h][0]), _mm512_cvtps_pd(halves[h][1]));
+      _mm512_storeu_pd(pair + 8 * h, _mm512_add_pd(_mm512_loadu_pd(pair + 8 * h), sum));
+    }
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+
 // Disc link updates [u0, u1) of CompactLinks `cl` before an odd step (Odd) or an even one: Yu et
 // al.'s value written over the bounced-back one, and f_in + f_out added to the update's sum; with
-// `saved`, f_in kept there too, for undo_links.
+// `saved`, f_in kept there too, for undo_links. With AVX-512 a vector of links at a time, the
+// slots gathered and f_out scattered: no two links of a run touch the same slot (each slot is
+// x_f's or x_ff's, which no other link reads or writes). Bench porous, one thread, old and new
+// binaries at once, one per core, six pairs: 124.6 to 129.3 MLUPS, medians (as a pass before
+// the step's blocks, whose slots were not yet in the cache, the lanes had been no faster).
 template <bool Odd, typename Links, typename T>
 void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1) {
+#if defined(__AVX512F__)
+  using V = Vec512<T>;
+  const auto all = typename V::Mask(~typename V::Mask(0));
+  for (; u1 - u0 >= V::lanes; u0 += V::lanes) {
+    const auto at = static_cast<std::size_t>(u0);
+    const V f_in = gather_lanes(V(T(0)), all, cl.in.data() + at, g);
+    const V f_own = gather_lanes(V(T(0)), all, cl.own.data() + at, g);
+    const V f_far = gather_lanes(V(T(0)), all, cl.far.data() + at, g);
+    const V f_away = Odd ? f_own : f_far, f_arrived = Odd ? f_far : f_own;
+    const V arrived = V::loadu(cl.arrived.data() + at), near = V::loadu(cl.near.data() + at);
+    // link_out's rounding as the compiler contracts it in the scalar loop.
+    const V f_out = fma(near, f_away, fma(arrived, f_arrived, near * f_in));
+    scatter_lanes(f_out, all, cl.in.data() + at, g);
+    add_pair_sums(pair + at, f_in, f_out);
+    if (saved) f_in.storeu(saved + at);
+  }
+#endif
   for (std::int32_t u = u0; u < u1; ++u) {
     const auto at = static_cast<std::size_t>(u);
     const auto in = static_cast<std::size_t>(cl.in[at]);

@@ -33,6 +33,18 @@ template <typename T> struct Vec512 {
 
   static Vec512 load(const T* p) { return *reinterpret_cast<const Raw*>(p); } // p aligned
   void store(T* p) const { *reinterpret_cast<Raw*>(p) = v; }
+  static Vec512 loadu(const T* p) {
+    if constexpr (sizeof(T) == 8)
+      return Raw(_mm512_loadu_pd(p));
+    else
+      return Raw(_mm512_loadu_ps(p));
+  }
+  void storeu(T* p) const {
+    if constexpr (sizeof(T) == 8)
+      _mm512_storeu_pd(p, __m512d(v));
+    else
+      _mm512_storeu_ps(p, __m512(v));
+  }
   // The lanes set in m from p, the others from src; p is read only where m is set.
   static Vec512 load(const T* p, Mask m, Vec512 src) {
     if constexpr (sizeof(T) == 8)
@@ -53,6 +65,13 @@ template <typename T> struct Vec512 {
   friend Vec512 operator*(Vec512 a, Vec512 b) { return a.v * b.v; }
   friend Vec512 operator/(Vec512 a, Vec512 b) { return a.v / b.v; }
   Vec512 operator-() const { return -v; }
+  // a b + c, rounded once.
+  friend Vec512 fma(Vec512 a, Vec512 b, Vec512 c) {
+    if constexpr (sizeof(T) == 8)
+      return Raw(_mm512_fmadd_pd(__m512d(a.v), __m512d(b.v), __m512d(c.v)));
+    else
+      return Raw(_mm512_fmadd_ps(__m512(a.v), __m512(b.v), __m512(c.v)));
+  }
   Vec512& operator+=(Vec512 b) {
     v += b.v;
     return *this;
