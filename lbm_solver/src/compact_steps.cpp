@@ -191,10 +191,11 @@ template <typename T> void add_pair_sums(double* pair, Vec512<T> f_in, Vec512<T>
 // Disc link updates [u0, u1) of CompactLinks `cl` before an odd step (Odd) or an even one: Yu et
 // al.'s value written over the bounced-back one, and f_in + f_out added to the update's sum; with
 // `saved`, f_in kept there too, for undo_links. With AVX-512 a vector of links at a time, the
-// slots gathered and f_out scattered: no two links of a run touch the same slot (each slot is
-// x_f's or x_ff's, which no other link reads or writes). Bench porous, one thread, old and new
-// binaries at once, one per core, six pairs: 124.6 to 129.3 MLUPS, medians (as a pass before
-// the step's blocks, whose slots were not yet in the cache, the lanes had been no faster).
+// slots gathered and f_out scattered: a link writes only its f_in slot, which no other link reads
+// or writes (two links may read the same slot), so the order does not matter. Bench porous, one
+// thread, old and new binaries at once, one per core, six pairs: 124.6 to 129.3 MLUPS, medians
+// (as a pass before the step's blocks, whose slots were not yet in the cache, the lanes had been
+// no faster).
 template <bool Odd, typename Links, typename T>
 void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1) {
 #if defined(__AVX512F__)
