@@ -16,6 +16,7 @@
 #include "vec512.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <omp.h>
@@ -169,33 +170,43 @@ namespace {
 // for an uninitialized read (GCC bug 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// pair[l] += double(f_in[l]) + double(f_out[l]) for each lane l, as the scalar loop adds them.
-template <typename T> void add_pair_sums(double* pair, Vec512<T> f_in, Vec512<T> f_out) {
+// pair[l] += double(f_in[l]) + double(f_out[l]) for each lane l, as the scalar loop adds them
+// (with `finite_only`, only where that is finite).
+template <typename T>
+void add_pair_sums(double* pair, Vec512<T> f_in, Vec512<T> f_out, bool finite_only) {
+  auto add = [finite_only](double* at, __m512d sum) {
+    const __mmask8 use =
+        finite_only ? _mm512_cmp_pd_mask(_mm512_sub_pd(sum, sum), _mm512_setzero_pd(), _CMP_EQ_OQ)
+                    : __mmask8(0xff);
+    const __m512d before = _mm512_loadu_pd(at);
+    _mm512_storeu_pd(at, _mm512_mask_add_pd(before, use, before, sum));
+  };
   if constexpr (sizeof(T) == 8) {
-    (Vec512<double>::loadu(pair) + (f_in + f_out)).storeu(pair);
+    add(pair, __m512d((f_in + f_out).v));
   } else {
     const __m512 in = f_in.v, out = f_out.v;
     const __m256 halves[2][2] = {{_mm512_castps512_ps256(in), _mm512_castps512_ps256(out)},
                                  {_mm512_castps512_ps256(_mm512_shuffle_f32x4(in, in, 0xee)),
                                   _mm512_castps512_ps256(_mm512_shuffle_f32x4(out, out, 0xee))}};
-    for (int h = 0; h < 2; ++h) {
-      const __m512d sum =
-          _mm512_add_pd(_mm512_cvtps_pd(halves[h][0]), _mm512_cvtps_pd(halves[h][1]));
-      _mm512_storeu_pd(pair + 8 * h, _mm512_add_pd(_mm512_loadu_pd(pair + 8 * h), sum));
-    }
+    for (int h = 0; h < 2; ++h)
+      add(pair + 8 * h,
+          _mm512_add_pd(_mm512_cvtps_pd(halves[h][0]), _mm512_cvtps_pd(halves[h][1])));
   }
 }
 #pragma GCC diagnostic pop
 #endif
 
 // Disc link updates [u0, u1) of CompactLinks `cl` before an odd step (Odd) or an even one: Yu et
-// al.'s value written over the bounced-back one, and f_in + f_out added to the update's sum; with
-// `saved`, f_in kept there too, for undo_links. With AVX-512 a vector of links at a time, the
-// slots gathered and f_out scattered: a link writes only its f_in slot, which no other link reads
-// or writes (two links may read the same slot), so the order does not matter. Bench porous, one
-// thread, old and new binaries at once, one per core, six pairs: 124.6 to 129.3 MLUPS, medians
-// (as a pass before the step's blocks, whose slots were not yet in the cache, the lanes had been
-// no faster).
+// al.'s value written over the bounced-back one, and f_in + f_out added to the update's sum. Links
+// run for the next step keep f_in in `saved`, for undo_links, and add their sum only where it is
+// finite: after a step that passes the health check it always is, so only the step that stops
+// the call can give another, a NaN that the dense step, which never runs those links, would not
+// have in its forces (the check costs nothing measurable: 135.6 against 135.4 MLUPS). With
+// AVX-512 a vector of links at a time, the slots gathered and f_out scattered: a link writes only
+// its f_in slot, which no other link reads or writes (two links may read the same slot), so the
+// order does not matter. Bench porous, one thread, old and new binaries at once, one per core, six
+// pairs: 124.6 to 129.3 MLUPS, medians (as a pass before the step's blocks, whose slots were not
+// yet in the cache, the lanes had been no faster).
 template <bool Odd, typename Links, typename T>
 void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1) {
 #if defined(__AVX512F__)
@@ -211,7 +222,7 @@ void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, s
     // link_out's rounding as the compiler contracts it in the scalar loop.
     const V f_out = fma(near, f_away, fma(arrived, f_arrived, near * f_in));
     scatter_lanes(f_out, all, cl.in.data() + at, g);
-    add_pair_sums(pair + at, f_in, f_out);
+    add_pair_sums(pair + at, f_in, f_out, saved != nullptr);
     if (saved) f_in.storeu(saved + at);
   }
 #endif
@@ -225,20 +236,22 @@ void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, s
     const LinkWeights<T> lw{cl.arrived[at], cl.near[at], cl.near[at], T(0)};
     const T f_out = link_out(lw, f_arrived, f_in, f_away, T(0));
     g[in] = f_out;
-    pair[at] += double(f_in) + double(f_out);
+    const double sum = double(f_in) + double(f_out);
+    if (!saved || std::isfinite(sum)) pair[at] += sum;
     if (saved) saved[at] = f_in;
   }
 }
 
-// Takes back the links [u0, u1) that run_links ran with `saved`: f_in back in its slot and out of
-// the sums (to round-off: the sums are those of the steps before, less what was added).
+// Takes back the links [u0, u1) that run_links ran for the next step: f_in back in its slot, and
+// the finite sums back out (to round-off).
 template <typename Links, typename T>
 void undo_links(const Links& cl, T* g, double* pair, const T* saved, std::int32_t u0,
                 std::int32_t u1) {
   for (std::int32_t u = u0; u < u1; ++u) {
     const auto at = static_cast<std::size_t>(u);
     const auto in = static_cast<std::size_t>(cl.in[at]);
-    pair[at] -= double(saved[at]) + double(g[in]);
+    const double sum = double(saved[at]) + double(g[in]);
+    if (std::isfinite(sum)) pair[at] -= sum;
     g[in] = saved[at];
   }
 }
@@ -260,7 +273,8 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // one thread, old and new binaries at once, one per core, six pairs: 117.4 to 126.0 MLUPS,
   // medians, against the links just before the block of their earlier node, which waited on
   // their slots with 32 links ahead fetched (in the new order 112.1 with them fetched against
-  // 121.4 without; without the store to `saved`, 129.6 against 126.2).
+  // 121.4 without; without the store to `saved`, 129.6 against 126.2; with the sums before
+  // kept as well, for an exact undo, 128.4 against 136.2).
   template <typename Links>
   void operator()(const Links& cl, double* pair, T* saved, int threads, bool parallel, bool first,
                   bool last, T& max_u2, std::int64_t& bad) const {

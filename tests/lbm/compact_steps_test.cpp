@@ -22,11 +22,12 @@ using namespace hf::lbm;
 // whose solid `place` puts down; in the box the fluid starts swirling.
 template <typename T, typename Place>
 Lattice<T> scene(bool compact, bool walled, Place&& place, int nx = 96, int ny = 80,
-                 int threads = 0) {
+                 int threads = 0, double max_mach = 0.3) {
   LatticeParams p;
   p.nx = nx;
   p.ny = ny;
   p.threads = threads;
+  p.max_mach = max_mach;
   p.tau = 0.7;
   p.collision = Collision::Trt;
   p.compact_steps = compact;
@@ -60,7 +61,8 @@ template <typename T> Lattice<T> porous(bool compact, bool walled) {
 
 // A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid.
 template <typename T>
-Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int threads = 0) {
+Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int threads = 0,
+                   double max_mach = 0.3) {
   return scene<T>(
       compact, walled,
       [](Lattice<T>& lat) {
@@ -69,7 +71,7 @@ Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int thre
         while (double(lat.fluid_nodes()) / (lat.nx() * lat.ny()) > 0.4)
           lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
       },
-      nx, ny, threads);
+      nx, ny, threads, max_mach);
 }
 
 // The fluid nodes, the mass (read first, so from the compact array if the last call took compact
@@ -300,40 +302,64 @@ TEST(CompactSteps, AnUnstableStepIsReportedAsTheDenseRowsReportIt) {
 TEST(CompactSteps, AStepThatStopsACallLeavesTheFluidOfTheDenseRows) {
   // Compact steps run a step's disc links in the step before, right after the block of their
   // later node; the step that stops the call takes them back, so the fluid is the dense rows'
-  // after the same steps, bit for bit, with the same error. On one thread and on two, where the
-  // links across the two parts run before the sweep instead.
-  for (const auto [nx, ny, threads] : {std::array<int, 3>{96, 80, 0}, {384, 256, 2}}) {
-    SCOPED_TRACE(threads);
-    auto stopped = [&](bool compact) {
-      Lattice<double> lat = packing<double>(compact, false, nx, ny, threads);
-      lat.step(3);
-      int i = 0;
-      while (lat.kind(i, 40) != NodeKind::Fluid) ++i;
-      lat.set_node_equilibrium(i, 40, 1.0, 0.45, 0.0); // Mach 0.78, past the limit of 0.3
-      std::string error = "no error";
-      try {
-        lat.step(10);
-      } catch (const hf::RunError& e) {
-        error = e.what();
+  // after the same steps, bit for bit, with the same error, and the forces to round-off. On one
+  // thread and on two, where the links across the two parts run before the sweep instead; the fluid
+  // too fast at the first step, a NaN there (which the links run for the next step read, but the
+  // forces must not keep), or the flow past a low Mach limit some steps in.
+  enum class Bad { Fast, NaN, Later };
+  for (const auto [nx, ny, threads] : {std::array<int, 3>{96, 80, 1}, {384, 256, 2}})
+    for (const Bad bad : {Bad::Fast, Bad::NaN, Bad::Later}) {
+      SCOPED_TRACE(std::to_string(threads) + " threads, case " + std::to_string(int(bad)));
+      auto stopped = [&](bool compact) {
+        // The body force of 1e-5 takes the flow past Mach 1e-4 in a few steps.
+        Lattice<double> lat =
+            packing<double>(compact, false, nx, ny, threads, bad == Bad::Later ? 1e-4 : 0.3);
+        lat.step(3);
+        // A node whose neighbours two nodes out are fluid: no link of the first step reads it.
+        auto open = [&](int i) {
+          for (int dj = -2; dj <= 2; ++dj)
+            for (int di = -2; di <= 2; ++di)
+              if (lat.kind(i + di, 40 + dj) != NodeKind::Fluid) return false;
+          return true;
+        };
+        int i = 2;
+        while (!open(i)) ++i;
+        if (bad == Bad::Fast) lat.set_node_equilibrium(i, 40, 1.0, 0.45, 0.0); // Mach 0.78
+        if (bad == Bad::NaN)
+          lat.set_node_equilibrium(i, 40, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+        std::string error = "no error";
+        try {
+          lat.step(50);
+        } catch (const hf::RunError& e) {
+          error = e.what();
+        }
+        EXPECT_EQ(lat.stepped_compact(), compact);
+        return std::pair{std::move(lat), error};
+      };
+      auto [compact, compact_error] = stopped(true);
+      auto [rows, rows_error] = stopped(false);
+      EXPECT_NE(compact_error.find(bad == Bad::Later ? "lbm: unstable at step"
+                                                     : "lbm: unstable at step 4:"),
+                std::string::npos)
+          << compact_error;
+      EXPECT_EQ(bad == Bad::Later, compact_error.find("at step 4:") == std::string::npos)
+          << "the later case must stop some steps in";
+      EXPECT_EQ(compact_error, rows_error);
+      if (bad != Bad::NaN) expect_same_fluid(compact, rows);
+      EXPECT_EQ(compact.force_steps(), rows.force_steps());
+      // The sums lose what the stopped step added to them to round-off; a NaN it met is not kept.
+      double scale = 0.0;
+      for (int k = 0; k < rows.disc_count(); ++k) {
+        ASSERT_TRUE(std::isfinite(rows.force(k)[0]) && std::isfinite(rows.force(k)[1])) << k;
+        scale = std::max({scale, std::abs(rows.force(k)[0]), std::abs(rows.force(k)[1])});
       }
-      EXPECT_EQ(lat.stepped_compact(), compact);
-      return std::pair{std::move(lat), error};
-    };
-    auto [compact, compact_error] = stopped(true);
-    auto [rows, rows_error] = stopped(false);
-    EXPECT_NE(compact_error.find("lbm: unstable at step 4"), std::string::npos) << compact_error;
-    EXPECT_EQ(compact_error, rows_error);
-    expect_same_fluid(compact, rows);
-    // The sums lose what the step added to them to round-off.
-    double scale = 0.0;
-    for (int k = 0; k < rows.disc_count(); ++k)
-      scale = std::max({scale, std::abs(rows.force(k)[0]), std::abs(rows.force(k)[1])});
-    ASSERT_GT(scale, 0.0);
-    for (int k = 0; k < rows.disc_count(); ++k) {
-      EXPECT_NEAR(compact.force(k)[0], rows.force(k)[0], 1e-12 * scale) << k;
-      EXPECT_NEAR(compact.force(k)[1], rows.force(k)[1], 1e-12 * scale) << k;
+      ASSERT_GT(scale, 0.0);
+      for (int k = 0; k < rows.disc_count(); ++k) {
+        EXPECT_NEAR(compact.force(k)[0], rows.force(k)[0], 1e-12 * scale) << k;
+        EXPECT_NEAR(compact.force(k)[1], rows.force(k)[1], 1e-12 * scale) << k;
+        EXPECT_NEAR(compact.torque(k), rows.torque(k), 1e-12 * scale * nx) << k;
+      }
     }
-  }
 }
 
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {
