@@ -391,7 +391,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     // next vector reads is one this vector writes (each slot has one node that reads and writes
     // it in a step), so the values are the same. Bench porous_mask, one thread, old and new
     // binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians (two vectors
-    // ahead: no better).
+    // ahead: no better; half the directions ahead: slower).
     V ahead[q];
     auto fetch = [&](std::ptrdiff_t l) {
       const std::ptrdiff_t k = k0 + l;
