@@ -395,23 +395,26 @@ template <typename T> void Lattice<T>::refresh_geometry() {
     compact_.valid = false;
   }
   const int nd = disc_count();
-  const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
-  const bool links_dirty = std::find(pdirty_.begin(), pdirty_.end(), 1) != pdirty_.end();
-  if (links_dirty) {
+  // Most steps of a coupled run change a few discs' links and a few rows, or none: then the loops
+  // run on one thread, since waking the other costs more than the work (borehole_small, two
+  // threads: this function took 77 us a step against 18 on one, with 5.6 discs and 4 rows changed
+  // where any were).
+  const auto dirty_discs = std::count(pdirty_.begin(), pdirty_.end(), 1);
+  if (dirty_discs > 0) {
     // Compact steps hold the links in their own addresses, the sums of discs at rest by link.
     compact_.valid = false;
     flush_rest_sums();
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads()) if (nd >= min_parallel_discs)
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads())                             \
+    if (dirty_discs >= min_parallel_discs)
     for (int k = 0; k < nd; ++k) {
       if (pdirty_[k]) build_links(k);
       pdirty_[k] = 0;
     }
     index_rest_sums();
   }
-  // Most steps change no row: then the loop is skipped without opening a parallel region.
-  const bool rows_dirty = std::find(row_dirty_.begin(), row_dirty_.end(), 1) != row_dirty_.end();
-#pragma omp parallel for schedule(dynamic, 32)                                                     \
-    num_threads(threads()) if (lattice_parallel && rows_dirty)
+  const auto dirty_rows = std::count(row_dirty_.begin(), row_dirty_.end(), 1);
+#pragma omp parallel for schedule(dynamic, 32) num_threads(threads())                             \
+    if (dirty_rows >= min_parallel_rows)
   for (int j = 0; j < ny_; ++j)
     if (row_dirty_[static_cast<std::size_t>(j)]) {
       rebuild_runs(j);

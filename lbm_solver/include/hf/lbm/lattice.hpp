@@ -31,6 +31,7 @@ public:
   // than the work it splits.
   static constexpr std::int64_t min_parallel_nodes = 1 << 15;
   static constexpr int min_parallel_discs = 16;
+  static constexpr int min_parallel_rows = 64; // rows whose runs are rebuilt
   static constexpr std::size_t min_parallel_links = 1 << 13;
 
   explicit Lattice(const LatticeParams& params);
