@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace hf::lbm {
 
@@ -25,102 +26,151 @@ template <typename L, typename T> void prefetch_link(const L& link, T* const (&f
 }
 } // namespace
 
+// Splits the discs into `parts` bands of rows with about as many links each (link_order_,
+// link_part_). Discs side by side read and write the same lines, and handed out in chunks of
+// eight, neighbours went to both threads at once, which passed those lines back and forth:
+// borehole_small on two threads, three runs each, the link pass took 379-386 us a step so,
+// 446-468 with the chunks dealt in turn, 338-357 in two halves of the discs' numbers (which
+// follow space in its DEM packing) and 353-360 in bands. Bench moving_discs (discs numbered at
+// random), two threads, alternating runs: 181-183 to 186-196 MLUPS.
+template <typename T> void Lattice<T>::order_link_parts(int parts) {
+  const int nd = disc_count();
+  if (parts == 1) { // the discs in index order, kept from the pass before
+    if (link_part_.size() != 2 || link_part_[1] != nd) {
+      link_part_ = {0, nd};
+      link_order_.resize(static_cast<std::size_t>(nd));
+      std::iota(link_order_.begin(), link_order_.end(), 0);
+    }
+    return;
+  }
+  constexpr int band_rows = 8;
+  const int bands = ny_ / band_rows + 1;
+  auto band = [&](int k) { return std::clamp(static_cast<int>(py_[k]) / band_rows, 0, bands - 1); };
+  // A disc costs about as much as eight links besides its links.
+  std::vector<std::int64_t> work(static_cast<std::size_t>(bands) + 1, 0);
+  for (int k = 0; k < nd; ++k)
+    work[static_cast<std::size_t>(band(k)) + 1] += 8 + std::int64_t(links_[k].size());
+  for (int b = 0; b < bands; ++b) work[std::size_t(b) + 1] += work[std::size_t(b)];
+  std::vector<std::int32_t> part_of(static_cast<std::size_t>(bands));
+  for (int b = 0; b < bands; ++b)
+    part_of[std::size_t(b)] = static_cast<std::int32_t>(std::min<std::int64_t>(
+        parts - 1, work[std::size_t(b)] * parts / std::max<std::int64_t>(1, work.back())));
+  link_part_.assign(static_cast<std::size_t>(parts) + 1, 0);
+  for (int k = 0; k < nd; ++k) ++link_part_[std::size_t(part_of[std::size_t(band(k))]) + 1];
+  for (int t = 0; t < parts; ++t) link_part_[std::size_t(t) + 1] += link_part_[std::size_t(t)];
+  link_order_.resize(static_cast<std::size_t>(nd));
+  std::vector<std::int32_t> next(link_part_.begin(), link_part_.end() - 1);
+  for (int k = 0; k < nd; ++k)
+    link_order_[static_cast<std::size_t>(next[std::size_t(part_of[std::size_t(band(k))])]++)] = k;
+}
+
 template <typename T> void Lattice<T>::apply_disc_links() {
   using namespace d2q9;
   const int nd = disc_count();
-  const double rho0 = params_.rho0;
   T* fa[q];
   for (int a = 0; a < q; ++a) fa[a] = f(a);
-  const T* density = density_.data();
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads()) if (nd >= min_parallel_discs)
-  for (int k = 0; k < nd; ++k) {
-    const std::vector<Link>& links = links_[k];
-    if (!links.empty()) pfelt_[k] = 1;
-    // The disc's shift since its links were built: the cut points move, the links stay.
-    double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
-    if (periodic_x()) sx -= nx_ * std::round(sx / nx_);
-    if (periodic_y()) sy -= ny_ * std::round(sy / ny_);
-    const double r = pr_[k];
-    const bool inverse = pinverse_[k];
-    const bool moved = sx != 0.0 || sy != 0.0;
-    if (!moved && pvx_[k] == 0.0 && pvy_[k] == 0.0 && pomega_[k] == 0.0) {
-      rest_disc_links(k, fa);
-      continue;
-    }
-    const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
-#if defined(__AVX512F__)
-    // A disc in motion: eight links at a time in vector lanes.
-    if (density_valid_) {
-      const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
-      // The disc after it is most often this thread's next (dynamic schedule, chunks of 8).
-      const std::vector<Link>& next = links_[k + 1 < nd ? k + 1 : k];
-      add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0,
-                                        next.data(), k + 1 < nd ? next.size() : 0));
-      continue;
-    }
-#endif
-    double force_x = 0.0, force_y = 0.0, torque = 0.0;
-    double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
-    std::int32_t rho_node = -1;
-    T rho_w = T(0);
-    const std::size_t nl = links.size();
-    for (std::size_t l = 0; l < nl; ++l) {
-      if (l + prefetch_distance < nl) {
-        const Link& next = links[l + prefetch_distance];
-        prefetch_link(next, fa);
-        __builtin_prefetch(density + static_cast<std::size_t>(next.node));
-      }
-      const Link& link = links[l];
-      const std::size_t xf = static_cast<std::size_t>(link.node);
-      const int a = link.dir, b = opposite[a];
-      const double fx = link.ox - sx, fy = link.oy - sy;
-      const double delta = moved ? wall_fraction(fx, fy, a, r, inverse) : link.delta;
-      const LinkWeights<T> lw = link_weights<T>(link.interpolated, delta);
-      // The wall point relative to the centre.
-      const T rx = T(fx + delta * ex[a]), ry = T(fy + delta * ey[a]);
-      // Surface velocity at the cut point, v + omega x (x_w - x_c).
-      const T uwx = vx - om * ry, uwy = vy + om * rx;
-      const T eu = T(ex[a]) * uwx + T(ey[a]) * uwy;
-      T wall_term = T(0);
-      if (eu != T(0)) {
-        if (density_valid_) {
-          rho_w = density[xf];
-        } else if (link.node != rho_node) {
-          rho_w = T(0);
-          for (int c = 0; c < q; ++c) rho_w += fa[c][xf];
-          rho_node = link.node;
-        }
-        wall_term = T(6.0 * w[a]) * rho_w * eu;
-      }
-      // Yu et al. 2003 (the seed's Eq. 5) with the weights of the link, all values after
-      // streaming: f_a(x_b) is what x_f sent towards the wall, f_a(x_f) what arrived from x_ff,
-      // f_abar(x_ff) what x_f sent away from the wall. Plain bounce-back where x_ff is not fluid.
-      const T f_in = fa[a][xf];
-      const T f_arrived = fa[a][static_cast<std::size_t>(link.far)];
-      const T f_away = fa[b][xf];
-      const T f_out = link_out(lw, f_arrived, f_in, f_away, wall_term);
-      fa[b][static_cast<std::size_t>(link.target)] = f_out;
-      // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out, less the reference pressure
-      // c_s^2 rho0 (its share on this link, 2 w_a rho0 e_a): a disc feels the gauge pressure, as a
-      // rock at rest in fluid at the reference pressure does. Over a wholly wetted disc the share
-      // sums to zero, so this only matters where discs touch walls or one another.
-      const double gauge = double(f_in) + double(f_out) - 2.0 * w[a] * rho0;
-      const double lfx = double(ex[a]) * gauge - double(uwx) * (f_in - f_out);
-      const double lfy = double(ey[a]) * gauge - double(uwy) * (f_in - f_out);
-      force_x += lfx;
-      force_y += lfy;
-      torque += double(rx) * lfy - double(ry) * lfx;
-      // The wall term makes the link's force -e_a w_wall 6 w_a rho (e_a . u_w): its derivative in
-      // the disc's velocity and angular velocity (u_w = v + omega x r) is the drag of drag().
-      const double c = double(lw.wall) * 6.0 * w[a] * rho0;
-      const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
-      dxx += c * ex[a] * ex[a];
-      dxy += c * ex[a] * ey[a];
-      dyy += c * ey[a] * ey[a];
-      dr += c * rxe * rxe;
-    }
-    add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
+  const int parts = nd >= min_parallel_discs ? threads() : 1;
+  order_link_parts(parts);
+#pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
+  for (int t = 0; t < parts; ++t) {
+    const std::int32_t p1 = link_part_[static_cast<std::size_t>(t) + 1];
+    for (std::int32_t p = link_part_[static_cast<std::size_t>(t)]; p < p1; ++p)
+      disc_links(link_order_[static_cast<std::size_t>(p)],
+                 p + 1 < p1 ? link_order_[static_cast<std::size_t>(p) + 1] : -1, fa);
   }
+}
+
+// Disc k's links; next_disc is the disc the same thread takes after it (-1: none).
+template <typename T> void Lattice<T>::disc_links(int k, int next_disc, T* const (&fa)[d2q9::q]) {
+  using namespace d2q9;
+  const double rho0 = params_.rho0;
+  const T* density = density_.data();
+  const std::vector<Link>& links = links_[k];
+  if (!links.empty()) pfelt_[k] = 1;
+  // The disc's shift since its links were built: the cut points move, the links stay.
+  double sx = px_[k] - bx_[k], sy = py_[k] - by_[k];
+  if (periodic_x()) sx -= nx_ * std::round(sx / nx_);
+  if (periodic_y()) sy -= ny_ * std::round(sy / ny_);
+  const double r = pr_[k];
+  const bool inverse = pinverse_[k];
+  const bool moved = sx != 0.0 || sy != 0.0;
+  if (!moved && pvx_[k] == 0.0 && pvy_[k] == 0.0 && pomega_[k] == 0.0) {
+    rest_disc_links(k, fa);
+    return;
+  }
+  const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
+#if defined(__AVX512F__)
+  // A disc in motion: eight links at a time in vector lanes.
+  if (density_valid_) {
+    const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};
+    // The lines of the disc this thread takes next are fetched at the end of this one.
+    const std::vector<Link>& after = links_[next_disc >= 0 ? next_disc : k];
+    add_link_sums(k, moved_disc_links(links.data(), links.size(), fa, density, motion, rho0,
+                                      after.data(), next_disc >= 0 ? after.size() : 0));
+    return;
+  }
+#endif
+  double force_x = 0.0, force_y = 0.0, torque = 0.0;
+  double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
+  std::int32_t rho_node = -1;
+  T rho_w = T(0);
+  const std::size_t nl = links.size();
+  for (std::size_t l = 0; l < nl; ++l) {
+    if (l + prefetch_distance < nl) {
+      const Link& next = links[l + prefetch_distance];
+      prefetch_link(next, fa);
+      __builtin_prefetch(density + static_cast<std::size_t>(next.node));
+    }
+    const Link& link = links[l];
+    const std::size_t xf = static_cast<std::size_t>(link.node);
+    const int a = link.dir, b = opposite[a];
+    const double fx = link.ox - sx, fy = link.oy - sy;
+    const double delta = moved ? wall_fraction(fx, fy, a, r, inverse) : link.delta;
+    const LinkWeights<T> lw = link_weights<T>(link.interpolated, delta);
+    // The wall point relative to the centre.
+    const T rx = T(fx + delta * ex[a]), ry = T(fy + delta * ey[a]);
+    // Surface velocity at the cut point, v + omega x (x_w - x_c).
+    const T uwx = vx - om * ry, uwy = vy + om * rx;
+    const T eu = T(ex[a]) * uwx + T(ey[a]) * uwy;
+    T wall_term = T(0);
+    if (eu != T(0)) {
+      if (density_valid_) {
+        rho_w = density[xf];
+      } else if (link.node != rho_node) {
+        rho_w = T(0);
+        for (int c = 0; c < q; ++c) rho_w += fa[c][xf];
+        rho_node = link.node;
+      }
+      wall_term = T(6.0 * w[a]) * rho_w * eu;
+    }
+    // Yu et al. 2003 (the seed's Eq. 5) with the weights of the link, all values after
+    // streaming: f_a(x_b) is what x_f sent towards the wall, f_a(x_f) what arrived from x_ff,
+    // f_abar(x_ff) what x_f sent away from the wall. Plain bounce-back where x_ff is not fluid.
+    const T f_in = fa[a][xf];
+    const T f_arrived = fa[a][static_cast<std::size_t>(link.far)];
+    const T f_away = fa[b][xf];
+    const T f_out = link_out(lw, f_arrived, f_in, f_away, wall_term);
+    fa[b][static_cast<std::size_t>(link.target)] = f_out;
+    // Wen et al. 2014: (e_a - u_w) f_in - (e_abar - u_w) f_out, less the reference pressure
+    // c_s^2 rho0 (its share on this link, 2 w_a rho0 e_a): a disc feels the gauge pressure, as a
+    // rock at rest in fluid at the reference pressure does. Over a wholly wetted disc the share
+    // sums to zero, so this only matters where discs touch walls or one another.
+    const double gauge = double(f_in) + double(f_out) - 2.0 * w[a] * rho0;
+    const double lfx = double(ex[a]) * gauge - double(uwx) * (f_in - f_out);
+    const double lfy = double(ey[a]) * gauge - double(uwy) * (f_in - f_out);
+    force_x += lfx;
+    force_y += lfy;
+    torque += double(rx) * lfy - double(ry) * lfx;
+    // The wall term makes the link's force -e_a w_wall 6 w_a rho (e_a . u_w): its derivative in
+    // the disc's velocity and angular velocity (u_w = v + omega x r) is the drag of drag().
+    const double c = double(lw.wall) * 6.0 * w[a] * rho0;
+    const double rxe = double(rx) * ey[a] - double(ry) * ex[a];
+    dxx += c * ex[a] * ex[a];
+    dxy += c * ex[a] * ey[a];
+    dyy += c * ey[a] * ey[a];
+    dr += c * rxe * rxe;
+  }
+  add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
 }
 
 // A disc at rest where its links were built: apply_disc_links with no wall term, the wall point
@@ -222,6 +272,8 @@ template <typename T> void Lattice<T>::apply_mask_links() {
 
 template void Lattice<float>::apply_disc_links();
 template void Lattice<double>::apply_disc_links();
+template void Lattice<float>::disc_links(int, int, float* const (&)[d2q9::q]);
+template void Lattice<double>::disc_links(int, int, double* const (&)[d2q9::q]);
 template void Lattice<float>::rest_disc_links(int, float* const (&)[d2q9::q]);
 template void Lattice<double>::rest_disc_links(int, double* const (&)[d2q9::q]);
 template void Lattice<float>::flush_rest_sums();

@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -157,6 +160,56 @@ TEST(MovingDisc, MovedExternallyMatchesPrescribedMotion) {
   EXPECT_NEAR(fa[1], fb[1], 1e-9 * std::abs(fa[0])) << "same mean lift to round-off";
   EXPECT_NEAR(own.torque(a), driven.torque(b), 1e-9 * std::abs(fa[0]) * 6.5) << "same torque";
   EXPECT_NEAR(own.density(10, 10), driven.density(10, 10), 1e-12) << "same fluid";
+}
+
+// The link pass splits the discs between the threads by bands of rows (order_link_parts), the
+// geometry is rebuilt in parallel where many discs change, and every disc's links and sums stay
+// with one thread: the fluid and the loads come out bit for bit the same on one, two and three
+// threads. 48 discs moving and spinning through a periodic 256 x 160 box (enough discs and nodes
+// for the parallel paths), some of them across its sides.
+struct Swarm {
+  std::vector<double> rho, ux, uy;
+  std::vector<std::array<double, 3>> load;
+};
+
+Swarm swarm(int threads) {
+  LatticeParams p;
+  p.nx = 256;
+  p.ny = 160;
+  p.tau = 0.7;
+  p.threads = threads;
+  Lattice<double> lat(p);
+  std::vector<int> discs;
+  for (int m = 0; m < 48; ++m) {
+    const double x = 16.0 + 32.0 * (m % 8), y = 13.0 + 26.5 * (m / 8) + 3.0 * (m % 3);
+    const double s = m % 2 == 0 ? 1.0 : -1.0;
+    discs.push_back(lat.add_disc(Disc{x, y, s * (0.01 + 0.001 * (m % 5)), 0.004 * (m % 3 - 1),
+                                      s * 0.002, 5.0 + 0.25 * (m % 7), false, Motion::Moving}));
+  }
+  lat.step(150);
+  lat.reset_forces();
+  lat.step(100);
+  Swarm out;
+  lat.density_field(out.rho);
+  lat.velocity_field(out.ux, out.uy);
+  for (const int k : discs) out.load.push_back({lat.force(k)[0], lat.force(k)[1], lat.torque(k)});
+  return out;
+}
+
+TEST(MovingDisc, TheSameOnOneTwoAndThreeThreads) {
+  const Swarm one = swarm(1);
+  double largest = 0.0;
+  for (const auto& l : one.load) largest = std::max(largest, std::hypot(l[0], l[1]));
+  ASSERT_GT(largest, 0.0) << "the discs feel the fluid";
+  for (const int threads : {2, 3}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    const Swarm other = swarm(threads);
+    EXPECT_EQ(other.rho, one.rho);
+    EXPECT_EQ(other.ux, one.ux);
+    EXPECT_EQ(other.uy, one.uy);
+    ASSERT_EQ(other.load.size(), one.load.size());
+    for (std::size_t k = 0; k < one.load.size(); ++k) EXPECT_EQ(other.load[k], one.load[k]) << k;
+  }
 }
 
 } // namespace

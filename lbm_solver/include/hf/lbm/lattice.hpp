@@ -201,6 +201,8 @@ private:
   }
   void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
   void apply_disc_links();                                 // curved_boundary.cpp
+  void order_link_parts(int parts);                        // curved_boundary.cpp
+  void disc_links(int k, int next_disc, T* const (&fa)[d2q9::q]); // curved_boundary.cpp
   void rest_disc_links(int k, T* const (&fa)[d2q9::q]);    // curved_boundary.cpp
   void flush_rest_sums();                                  // curved_boundary.cpp
   void index_rest_sums();                                  // curved_boundary.cpp
@@ -309,6 +311,10 @@ private:
   std::vector<std::array<double, 2>> pore_shift_;
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
+  // The link pass's parts, one a thread: the discs of part t are link_order_[link_part_[t],
+  // link_part_[t + 1]), in index order, and lie in one band of rows (order_link_parts).
+  std::vector<std::int32_t> link_order_;
+  std::vector<std::int32_t> link_part_;
   // A disc at rest where its links were built: its momentum exchange is linear in f_in + f_out of
   // each link, so the link passes add those up over the steps (steps[k] of them) and
   // flush_rest_sums turns them into the force, torque and drag once, at the end of a call or
