@@ -26,42 +26,61 @@ template <typename L, typename T> void prefetch_link(const L& link, T* const (&f
 }
 } // namespace
 
-// Splits the discs into `parts` bands of rows with about as many links each (link_order_,
-// link_part_). Discs side by side read and write the same lines, and handed out in chunks of
-// eight, neighbours went to both threads at once, which passed those lines back and forth:
+// Splits the discs into `parts` stretches of the lattice with about as much work each
+// (link_order_, link_part_): the discs in tiles of 8 rows by 64 columns, row of tiles by row of
+// tiles from the bottom, cut where the links so far (and eight for each disc) reach 1/parts of
+// them all. Discs side by side read and write the same lines, and handed out in chunks of eight,
+// neighbours went to both threads at once, which passed those lines back and forth:
 // borehole_small on two threads, three runs each, the link pass took 379-386 us a step so,
 // 446-468 with the chunks dealt in turn, 338-357 in two halves of the discs' numbers (which
-// follow space in its DEM packing) and 353-360 in bands. Bench moving_discs (discs numbered at
-// random), two threads, alternating runs: 181-183 to 186-196 MLUPS.
+// follow space in its DEM packing) and 353-360 in bands of rows. Bench moving_discs (discs
+// numbered at random), two threads, alternating runs: 181-183 to 186-196 MLUPS.
 template <typename T> void Lattice<T>::order_link_parts(int parts) {
   const int nd = disc_count();
+  link_order_.resize(static_cast<std::size_t>(nd));
   if (parts == 1) { // the discs in index order, kept from the pass before
     if (link_part_.size() != 2 || link_part_[1] != nd) {
       link_part_ = {0, nd};
-      link_order_.resize(static_cast<std::size_t>(nd));
       std::iota(link_order_.begin(), link_order_.end(), 0);
     }
     return;
   }
-  constexpr int band_rows = 8;
-  const int bands = ny_ / band_rows + 1;
-  auto band = [&](int k) { return std::clamp(static_cast<int>(py_[k]) / band_rows, 0, bands - 1); };
-  // A disc costs about as much as eight links besides its links.
-  std::vector<std::int64_t> work(static_cast<std::size_t>(bands) + 1, 0);
-  for (int k = 0; k < nd; ++k)
-    work[static_cast<std::size_t>(band(k)) + 1] += 8 + std::int64_t(links_[k].size());
-  for (int b = 0; b < bands; ++b) work[std::size_t(b) + 1] += work[std::size_t(b)];
-  std::vector<std::int32_t> part_of(static_cast<std::size_t>(bands));
-  for (int b = 0; b < bands; ++b)
-    part_of[std::size_t(b)] = static_cast<std::int32_t>(std::min<std::int64_t>(
-        parts - 1, work[std::size_t(b)] * parts / std::max<std::int64_t>(1, work.back())));
+  constexpr double tile_rows = 8.0, tile_columns = 64.0;
+  const int rows = static_cast<int>(ny_ / tile_rows) + 1;
+  const int columns = static_cast<int>(nx_ / tile_columns) + 1;
+  auto clamped = [](double c, int n) { // any c, NaN too, gives a tile
+    return c >= 0.0 ? (c < n ? static_cast<int>(c) : n - 1) : 0;
+  };
+  auto tile = [&](int k) {
+    return clamped(std::floor(py_[k] / tile_rows), rows) * columns +
+           clamped(std::floor(px_[k] / tile_columns), columns);
+  };
+  // The discs by tile (a counting sort), then the part of each where the work so far crosses
+  // the parts' shares, then each part's discs in index order (in the tiles' order
+  // borehole_small's LBM compute measured 4.20-4.34 s against 4.07-4.23 s, three runs each on a
+  // loaded machine; in index order the link pass took what it did with whole bands a part).
+  std::vector<std::int32_t> start(static_cast<std::size_t>(rows) * columns + 1, 0);
+  for (int k = 0; k < nd; ++k) ++start[static_cast<std::size_t>(tile(k)) + 1];
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) start[b + 1] += start[b];
+  std::int64_t total = 0;
+  for (int k = 0; k < nd; ++k) {
+    link_order_[static_cast<std::size_t>(start[static_cast<std::size_t>(tile(k))]++)] = k;
+    total += 8 + std::int64_t(links_[k].size());
+  }
+  std::vector<std::int32_t> part(static_cast<std::size_t>(nd));
   link_part_.assign(static_cast<std::size_t>(parts) + 1, 0);
-  for (int k = 0; k < nd; ++k) ++link_part_[std::size_t(part_of[std::size_t(band(k))]) + 1];
+  std::int64_t done = 0;
+  for (const std::int32_t k : link_order_) {
+    const auto t = static_cast<std::int32_t>(done * parts / total);
+    part[static_cast<std::size_t>(k)] = t;
+    ++link_part_[static_cast<std::size_t>(t) + 1];
+    done += 8 + std::int64_t(links_[k].size());
+  }
   for (int t = 0; t < parts; ++t) link_part_[std::size_t(t) + 1] += link_part_[std::size_t(t)];
-  link_order_.resize(static_cast<std::size_t>(nd));
   std::vector<std::int32_t> next(link_part_.begin(), link_part_.end() - 1);
   for (int k = 0; k < nd; ++k)
-    link_order_[static_cast<std::size_t>(next[std::size_t(part_of[std::size_t(band(k))])]++)] = k;
+    link_order_[static_cast<std::size_t>(next[static_cast<std::size_t>(part[std::size_t(k)])]++)] =
+        k;
 }
 
 template <typename T> void Lattice<T>::apply_disc_links() {

@@ -412,9 +412,10 @@ template <typename T> void Lattice<T>::refresh_geometry() {
     }
     index_rest_sums();
   }
+  const bool lattice_parallel = std::int64_t(nx_) * ny_ >= min_parallel_nodes;
   const auto dirty_rows = std::count(row_dirty_.begin(), row_dirty_.end(), 1);
-#pragma omp parallel for schedule(dynamic, 32) num_threads(threads())                             \
-    if (dirty_rows >= min_parallel_rows)
+#pragma omp parallel for schedule(dynamic, 32)                                                     \
+    num_threads(threads()) if (lattice_parallel && dirty_rows >= min_parallel_rows)
   for (int j = 0; j < ny_; ++j)
     if (row_dirty_[static_cast<std::size_t>(j)]) {
       rebuild_runs(j);

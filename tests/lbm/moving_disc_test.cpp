@@ -162,14 +162,17 @@ TEST(MovingDisc, MovedExternallyMatchesPrescribedMotion) {
   EXPECT_NEAR(own.density(10, 10), driven.density(10, 10), 1e-12) << "same fluid";
 }
 
-// The link pass splits the discs between the threads by bands of rows (order_link_parts), the
-// geometry is rebuilt in parallel where many discs change, and every disc's links and sums stay
-// with one thread: the fluid and the loads come out bit for bit the same on one, two and three
-// threads. 48 discs moving and spinning through a periodic 256 x 160 box (enough discs and nodes
-// for the parallel paths), some of them across its sides.
+// The link pass splits the discs between the threads by stretches of the lattice
+// (order_link_parts), the geometry is rebuilt in parallel where many discs change, and every
+// disc's links and sums stay with one thread: the fluid and the loads come out bit for bit the
+// same on one, two and three threads. 48 discs in a periodic 256 x 160 box (enough discs and
+// nodes for the parallel paths): the first column and the first row of them across its sides,
+// every fourth one at rest (its sums kept over the steps, RestSums), the others moving and
+// spinning.
 struct Swarm {
   std::vector<double> rho, ux, uy;
-  std::vector<std::array<double, 3>> load;
+  std::vector<std::array<double, 5>> load; // force, torque, drag
+  std::vector<bool> felt;
 };
 
 Swarm swarm(int threads) {
@@ -181,10 +184,13 @@ Swarm swarm(int threads) {
   Lattice<double> lat(p);
   std::vector<int> discs;
   for (int m = 0; m < 48; ++m) {
-    const double x = 16.0 + 32.0 * (m % 8), y = 13.0 + 26.5 * (m / 8) + 3.0 * (m % 3);
-    const double s = m % 2 == 0 ? 1.0 : -1.0;
-    discs.push_back(lat.add_disc(Disc{x, y, s * (0.01 + 0.001 * (m % 5)), 0.004 * (m % 3 - 1),
-                                      s * 0.002, 5.0 + 0.25 * (m % 7), false, Motion::Moving}));
+    const double x = 2.0 + 32.0 * (m % 8), y = 1.0 + 26.5 * (m / 8) + 3.0 * (m % 3);
+    const double r = 5.0 + 0.25 * (m % 7), s = m % 2 == 0 ? 1.0 : -1.0;
+    if (m % 4 == 3)
+      discs.push_back(lat.add_disc(Disc{x, y, 0.0, 0.0, 0.0, r}));
+    else
+      discs.push_back(lat.add_disc(Disc{x, y, s * (0.01 + 0.001 * (m % 5)), 0.004 * (m % 3 - 1),
+                                        s * 0.002, r, false, Motion::Moving}));
   }
   lat.step(150);
   lat.reset_forces();
@@ -192,7 +198,11 @@ Swarm swarm(int threads) {
   Swarm out;
   lat.density_field(out.rho);
   lat.velocity_field(out.ux, out.uy);
-  for (const int k : discs) out.load.push_back({lat.force(k)[0], lat.force(k)[1], lat.torque(k)});
+  for (const int k : discs) {
+    out.load.push_back(
+        {lat.force(k)[0], lat.force(k)[1], lat.torque(k), lat.drag(k)[0], lat.drag(k)[1]});
+    out.felt.push_back(lat.felt_fluid(k));
+  }
   return out;
 }
 
@@ -207,6 +217,7 @@ TEST(MovingDisc, TheSameOnOneTwoAndThreeThreads) {
     EXPECT_EQ(other.rho, one.rho);
     EXPECT_EQ(other.ux, one.ux);
     EXPECT_EQ(other.uy, one.uy);
+    EXPECT_EQ(other.felt, one.felt);
     ASSERT_EQ(other.load.size(), one.load.size());
     for (std::size_t k = 0; k < one.load.size(); ++k) EXPECT_EQ(other.load[k], one.load[k]) << k;
   }

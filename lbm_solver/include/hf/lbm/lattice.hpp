@@ -312,7 +312,7 @@ private:
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
   // The link pass's parts, one a thread: the discs of part t are link_order_[link_part_[t],
-  // link_part_[t + 1]), in index order, and lie in one band of rows (order_link_parts).
+  // link_part_[t + 1]) and lie in one stretch of the lattice (order_link_parts).
   std::vector<std::int32_t> link_order_;
   std::vector<std::int32_t> link_part_;
   // A disc at rest where its links were built: its momentum exchange is linear in f_in + f_out of
