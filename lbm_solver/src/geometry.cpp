@@ -173,6 +173,27 @@ template <typename T> void Lattice<T>::build_bins(double margin) {
   }
 }
 
+// The bins with every disc's surface and three nodes round it, which is what settle_released
+// asks of them (the discs that cover a node, or whose surface is within three nodes of it). They
+// are built with bin_slack more, and again only once a disc has moved that far or changed its
+// radius, or discs came: a bin then holds a few discs too many, which the callers' own test
+// leaves out, in the same order. Built every time, they cost borehole_small about 30 us a step.
+template <typename T> void Lattice<T>::refresh_bins() {
+  const int nd = disc_count();
+  bool stale = bin_at_.size() != static_cast<std::size_t>(nd);
+  for (int m = 0; m < nd && !stale; ++m) {
+    const std::array<double, 3>& at = bin_at_[static_cast<std::size_t>(m)];
+    double dx = px_[m] - at[0], dy = py_[m] - at[1];
+    if (periodic_x()) dx -= nx_ * std::round(dx / nx_);
+    if (periodic_y()) dy -= ny_ * std::round(dy / ny_);
+    stale = !(std::abs(dx) <= bin_slack && std::abs(dy) <= bin_slack) || pr_[m] != at[2];
+  }
+  if (!stale) return;
+  build_bins(3.0 + bin_slack);
+  bin_at_.resize(static_cast<std::size_t>(nd));
+  for (int m = 0; m < nd; ++m) bin_at_[static_cast<std::size_t>(m)] = {px_[m], py_[m], pr_[m]};
+}
+
 template <typename T> const std::vector<int>& Lattice<T>::bin_of(std::size_t node) const {
   const int i = column(node), j = row(node);
   const int cx = (nx_ + bin_size - 1) / bin_size;
@@ -222,7 +243,7 @@ template <typename T> void Lattice<T>::mark_links_near_changes() {
 template <typename T> void Lattice<T>::settle_released(bool account) {
   using namespace d2q9;
   if (released_.empty() && changed_.empty()) return;
-  if (disc_count() > 1) build_bins(3.0);
+  if (disc_count() > 1) refresh_bins();
   if (disc_count() > 1) reclaim_overlapped();
   std::vector<double> rho_new(released_.size(), params_.rho0);
   std::vector<std::int32_t> fresh;

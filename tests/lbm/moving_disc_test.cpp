@@ -223,4 +223,40 @@ TEST(MovingDisc, TheSameOnOneTwoAndThreeThreads) {
   }
 }
 
+// A node that a moving disc leaves but that lies inside a disc it overlaps stays solid: the
+// other disc takes it (reclaim_overlapped, through bins that refresh_bins builds again only once
+// a disc has moved bin_slack nodes). Two overlapping discs move together, 30 nodes in all, the
+// one behind covering nodes the one ahead leaves; at the end every node inside either is solid
+// and every node outside both is fluid, those the two left behind included.
+TEST(MovingDisc, ANodeLeftInsideAnOverlappingDiscStaysSolid) {
+  LatticeParams p;
+  p.nx = 96;
+  p.ny = 64;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  constexpr double speed = 0.04, y = 32.0, ra = 8.0, rb = 6.0;
+  const int a = lat.add_disc(Disc{30.0, y, speed, 0.0, 0.0, ra, false, Motion::Moving});
+  const int b = lat.add_disc(Disc{24.0, y + 0.3, speed, 0.0, 0.0, rb, false, Motion::Moving});
+  lat.step(750);
+  const double ax = lat.disc(a).x, bx = lat.disc(b).x;
+  ASSERT_NEAR(ax, 30.0 + 750 * speed, 1e-9);
+  int inside = 0, freed = 0;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) {
+      const double px = i + 0.5, py = j + 0.5;
+      const double da = std::hypot(px - ax, py - y), db = std::hypot(px - bx, py - y - 0.3);
+      const bool fluid = lat.kind(i, j) == NodeKind::Fluid;
+      if (da < ra - 1e-9 || db < rb - 1e-9) {
+        EXPECT_FALSE(fluid) << "node " << i << ", " << j << " lies inside a disc";
+        ++inside;
+      } else if (da > ra + 1e-9 && db > rb + 1e-9) {
+        EXPECT_TRUE(fluid) << "node " << i << ", " << j << " lies outside both discs";
+        if (std::hypot(px - 24.0, py - y - 0.3) < rb) ++freed;
+      }
+    }
+  EXPECT_GT(inside, 200); // the union of the two discs, about 250 nodes
+  EXPECT_GT(freed, 20) << "the discs have left nodes they covered";
+  EXPECT_TRUE(std::isfinite(lat.total_mass()));
+}
+
 } // namespace

@@ -177,6 +177,7 @@ private:
   void reclaim_overlapped();                                                 // geometry.cpp
   void mark_links_near_changes();                                            // geometry.cpp
   void build_bins(double margin);                                            // geometry.cpp
+  void refresh_bins();                                                       // geometry.cpp
   const std::vector<int>& bin_of(std::size_t node) const;                    // geometry.cpp
   double surface_distance(int k, std::size_t node) const;                    // geometry.cpp
   bool covers(int k, std::size_t node) const;                                // geometry.cpp
@@ -330,6 +331,10 @@ private:
   static constexpr int bin_size = 16; // coarse grid of disc bounding boxes, for overlaps
   std::vector<std::vector<int>> bins_;
   std::vector<int> inverse_discs_;
+  // Each disc's centre and radius when the bins were built, with bin_slack nodes to spare, so
+  // that they hold until a disc has moved that far (refresh_bins).
+  static constexpr double bin_slack = 2.0;
+  std::vector<std::array<double, 3>> bin_at_;
   MaskLinks mask_links_;
   std::int64_t force_steps_ = 0;
 
