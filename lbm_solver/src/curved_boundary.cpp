@@ -35,14 +35,18 @@ template <typename L, typename T> void prefetch_link(const L& link, T* const (&f
 // 446-468 with the chunks dealt in turn, 338-357 in two halves of the discs' numbers (which
 // follow space in its DEM packing) and 353-360 in bands of rows. Bench moving_discs (discs
 // numbered at random), two threads, alternating runs: 181-183 to 186-196 MLUPS.
+// Any split gives the same results, so one is kept for 16 passes while the discs and threads stay
+// (split every pass, it took 0.6 % of borehole_small's samples).
 template <typename T> void Lattice<T>::order_link_parts(int parts) {
   const int nd = disc_count();
+  const bool same = link_part_.size() == static_cast<std::size_t>(parts) + 1 &&
+                    link_order_.size() == static_cast<std::size_t>(nd);
+  if (same && (parts == 1 || ++link_parts_age_ < 16)) return;
+  link_parts_age_ = 0;
   link_order_.resize(static_cast<std::size_t>(nd));
-  if (parts == 1) { // the discs in index order, kept from the pass before
-    if (link_part_.size() != 2 || link_part_[1] != nd) {
-      link_part_ = {0, nd};
-      std::iota(link_order_.begin(), link_order_.end(), 0);
-    }
+  if (parts == 1) { // the discs in index order
+    link_part_ = {0, nd};
+    std::iota(link_order_.begin(), link_order_.end(), 0);
     return;
   }
   constexpr double tile_rows = 8.0, tile_columns = 64.0;

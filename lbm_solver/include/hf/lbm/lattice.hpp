@@ -316,6 +316,7 @@ private:
   // link_part_[t + 1]) and lie in one stretch of the lattice (order_link_parts).
   std::vector<std::int32_t> link_order_;
   std::vector<std::int32_t> link_part_;
+  int link_parts_age_ = 0; // passes since the split
   // A disc at rest where its links were built: its momentum exchange is linear in f_in + f_out of
   // each link, so the link passes add those up over the steps (steps[k] of them) and
   // flush_rest_sums turns them into the force, torque and drag once, at the end of a call or
