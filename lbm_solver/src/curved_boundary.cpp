@@ -37,12 +37,15 @@ template <typename L, typename T> void prefetch_link(const L& link, T* const (&f
 // numbered at random), two threads, alternating runs: 181-183 to 186-196 MLUPS.
 // Any split gives the same results, so one is kept for 16 passes while the discs and threads stay
 // (split every pass, it took 0.6 % of borehole_small's samples).
-template <typename T> void Lattice<T>::order_link_parts(int parts) {
+// `extra`: work the last part does besides its links, in links.
+template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t extra) {
   const int nd = disc_count();
   const bool same = link_part_.size() == static_cast<std::size_t>(parts) + 1 &&
-                    link_order_.size() == static_cast<std::size_t>(nd);
+                    link_order_.size() == static_cast<std::size_t>(nd) &&
+                    link_parts_extra_ == extra;
   if (same && (parts == 1 || ++link_parts_age_ < 16)) return;
   link_parts_age_ = 0;
+  link_parts_extra_ = extra;
   link_order_.resize(static_cast<std::size_t>(nd));
   if (parts == 1) { // the discs in index order
     link_part_ = {0, nd};
@@ -66,7 +69,7 @@ template <typename T> void Lattice<T>::order_link_parts(int parts) {
   std::vector<std::int32_t> start(static_cast<std::size_t>(rows) * columns + 1, 0);
   for (int k = 0; k < nd; ++k) ++start[static_cast<std::size_t>(tile(k)) + 1];
   for (std::size_t b = 0; b + 1 < start.size(); ++b) start[b + 1] += start[b];
-  std::int64_t total = 0;
+  std::int64_t total = extra;
   for (int k = 0; k < nd; ++k) {
     link_order_[static_cast<std::size_t>(start[static_cast<std::size_t>(tile(k))]++)] = k;
     total += 8 + std::int64_t(links_[k].size());
@@ -87,20 +90,29 @@ template <typename T> void Lattice<T>::order_link_parts(int parts) {
         k;
 }
 
-template <typename T> void Lattice<T>::apply_disc_links() {
+// With `with_sides`, on more than one thread, the last thread also applies the sides (and the
+// function says so): no slot a side reads or writes is one a link reads or writes (the sides
+// write the ghost ring, the links solid nodes of their discs, and both read fluid nodes), so
+// the two may run at once. The caller asks only where no side is periodic: the periodic copies
+// must follow the links and precede the sides. A side node costs about 2.5 links (borehole_small:
+// its four sides 60-72 us a step, its 44 400 links 350-390 us on two threads).
+template <typename T> bool Lattice<T>::apply_disc_links(bool with_sides) {
   using namespace d2q9;
   const int nd = disc_count();
   T* fa[q];
   for (int a = 0; a < q; ++a) fa[a] = f(a);
   const int parts = nd >= min_parallel_discs ? threads() : 1;
-  order_link_parts(parts);
+  const bool sides = with_sides && parts > 1;
+  order_link_parts(parts, sides ? 5 * (std::int64_t(nx_) + ny_) : 0);
 #pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
   for (int t = 0; t < parts; ++t) {
+    if (sides && t == parts - 1) apply_sides();
     const std::int32_t p1 = link_part_[static_cast<std::size_t>(t) + 1];
     for (std::int32_t p = link_part_[static_cast<std::size_t>(t)]; p < p1; ++p)
       disc_links(link_order_[static_cast<std::size_t>(p)],
                  p + 1 < p1 ? link_order_[static_cast<std::size_t>(p) + 1] : -1, fa);
   }
+  return sides;
 }
 
 // Disc k's links; next_disc is the disc the same thread takes after it (-1: none).
@@ -293,8 +305,8 @@ template <typename T> void Lattice<T>::apply_mask_links() {
   }
 }
 
-template void Lattice<float>::apply_disc_links();
-template void Lattice<double>::apply_disc_links();
+template bool Lattice<float>::apply_disc_links(bool);
+template bool Lattice<double>::apply_disc_links(bool);
 template void Lattice<float>::disc_links(int, int, float* const (&)[d2q9::q]);
 template void Lattice<double>::disc_links(int, int, double* const (&)[d2q9::q]);
 template void Lattice<float>::rest_disc_links(int, float* const (&)[d2q9::q]);

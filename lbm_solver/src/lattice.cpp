@@ -263,12 +263,12 @@ template <typename T> void Lattice<T>::step(int n) {
       if (pores_dirty_) find_closed_pores();
       move_discs();
       refresh_geometry();
-      apply_disc_links();
+      // Without periodic sides the link pass may apply the sides on one of its threads.
+      const bool sides_done = apply_disc_links(!periodic_x() && !periodic_y());
       apply_pore_pressure();
       apply_mask_links();
       apply_periodic();
-      for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
-        if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
+      if (!sides_done) apply_sides();
       stream_collide();
       swapped_ = !swapped_;
       inject();

@@ -50,6 +50,13 @@ template <typename T> void Lattice<T>::apply_periodic() {
   }
 }
 
+// The sides that are not periodic, in turn: where two write the same corner slot (a diagonal
+// leaving a corner node), the later one's value stands.
+template <typename T> void Lattice<T>::apply_sides() {
+  for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+    if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
+}
+
 template <typename T> void Lattice<T>::apply_side(Side side) {
   using namespace d2q9;
   const SideBoundary& b = sides_[static_cast<int>(side)];
@@ -126,6 +133,8 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
 
 template void Lattice<float>::apply_periodic();
 template void Lattice<double>::apply_periodic();
+template void Lattice<float>::apply_sides();
+template void Lattice<double>::apply_sides();
 template void Lattice<float>::apply_side(Side);
 template void Lattice<double>::apply_side(Side);
 

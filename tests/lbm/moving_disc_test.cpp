@@ -163,28 +163,38 @@ TEST(MovingDisc, MovedExternallyMatchesPrescribedMotion) {
 }
 
 // The link pass splits the discs between the threads by stretches of the lattice
-// (order_link_parts), the geometry is rebuilt in parallel where many discs change, and every
-// disc's links and sums stay with one thread: the fluid and the loads come out bit for bit the
-// same on one, two and three threads. 48 discs in a periodic 256 x 160 box (enough discs and
-// nodes for the parallel paths): the first column and the first row of them across its sides,
-// every fourth one at rest (its sums kept over the steps, RestSums), the others moving and
-// spinning.
+// (order_link_parts) and, where no side is periodic, one of its threads applies the sides
+// meanwhile; the geometry is rebuilt in parallel where many discs change, and every disc's links
+// and sums stay with one thread: the fluid and the loads come out bit for bit the same on one,
+// two and three threads. 48 discs in a 256 x 160 box (enough discs and nodes for the parallel
+// paths), every fourth at rest (its sums kept over the steps, RestSums), the others moving and
+// spinning: in a periodic box the first column and the first row of them across its sides; in a
+// closed one, between constant-pressure sides left and right and walls below (at rest) and above
+// (sliding).
 struct Swarm {
   std::vector<double> rho, ux, uy;
   std::vector<std::array<double, 5>> load; // force, torque, drag
   std::vector<bool> felt;
 };
 
-Swarm swarm(int threads) {
+Swarm swarm(int threads, bool periodic) {
   LatticeParams p;
   p.nx = 256;
   p.ny = 160;
   p.tau = 0.7;
   p.threads = threads;
   Lattice<double> lat(p);
+  if (!periodic) {
+    lat.set_boundary(Side::Left, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.001});
+    lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+    lat.set_boundary(Side::Bottom, {BoundaryKind::Wall});
+    lat.set_boundary(Side::Top, {BoundaryKind::Wall, {0.02, 0.0}});
+  }
   std::vector<int> discs;
   for (int m = 0; m < 48; ++m) {
-    const double x = 2.0 + 32.0 * (m % 8), y = 1.0 + 26.5 * (m / 8) + 3.0 * (m % 3);
+    const double x = (periodic ? 2.0 : 18.0) + 32.0 * (m % 8);
+    const double y =
+        periodic ? 1.0 + 26.5 * (m / 8) + 3.0 * (m % 3) : 12.0 + 26.0 * (m / 8) + 2.0 * (m % 3);
     const double r = 5.0 + 0.25 * (m % 7), s = m % 2 == 0 ? 1.0 : -1.0;
     if (m % 4 == 3)
       discs.push_back(lat.add_disc(Disc{x, y, 0.0, 0.0, 0.0, r}));
@@ -207,19 +217,22 @@ Swarm swarm(int threads) {
 }
 
 TEST(MovingDisc, TheSameOnOneTwoAndThreeThreads) {
-  const Swarm one = swarm(1);
-  double largest = 0.0;
-  for (const auto& l : one.load) largest = std::max(largest, std::hypot(l[0], l[1]));
-  ASSERT_GT(largest, 0.0) << "the discs feel the fluid";
-  for (const int threads : {2, 3}) {
-    SCOPED_TRACE(std::to_string(threads) + " threads");
-    const Swarm other = swarm(threads);
-    EXPECT_EQ(other.rho, one.rho);
-    EXPECT_EQ(other.ux, one.ux);
-    EXPECT_EQ(other.uy, one.uy);
-    EXPECT_EQ(other.felt, one.felt);
-    ASSERT_EQ(other.load.size(), one.load.size());
-    for (std::size_t k = 0; k < one.load.size(); ++k) EXPECT_EQ(other.load[k], one.load[k]) << k;
+  for (const bool periodic : {true, false}) {
+    SCOPED_TRACE(periodic ? "periodic box" : "closed box");
+    const Swarm one = swarm(1, periodic);
+    double largest = 0.0;
+    for (const auto& l : one.load) largest = std::max(largest, std::hypot(l[0], l[1]));
+    ASSERT_GT(largest, 0.0) << "the discs feel the fluid";
+    for (const int threads : {2, 3}) {
+      SCOPED_TRACE(std::to_string(threads) + " threads");
+      const Swarm other = swarm(threads, periodic);
+      EXPECT_EQ(other.rho, one.rho);
+      EXPECT_EQ(other.ux, one.ux);
+      EXPECT_EQ(other.uy, one.uy);
+      EXPECT_EQ(other.felt, one.felt);
+      ASSERT_EQ(other.load.size(), one.load.size());
+      for (std::size_t k = 0; k < one.load.size(); ++k) EXPECT_EQ(other.load[k], one.load[k]) << k;
+    }
   }
 }
 

@@ -201,14 +201,15 @@ private:
                      : params_.rho0;
   }
   void open_pores(const std::vector<std::int32_t>& fresh); // closed_pores.cpp, fresh sorted
-  void apply_disc_links();                                 // curved_boundary.cpp
-  void order_link_parts(int parts);                        // curved_boundary.cpp
+  bool apply_disc_links(bool with_sides);                  // curved_boundary.cpp
+  void order_link_parts(int parts, std::int64_t extra);    // curved_boundary.cpp
   void disc_links(int k, int next_disc, T* const (&fa)[d2q9::q]); // curved_boundary.cpp
   void rest_disc_links(int k, T* const (&fa)[d2q9::q]);    // curved_boundary.cpp
   void flush_rest_sums();                                  // curved_boundary.cpp
   void index_rest_sums();                                  // curved_boundary.cpp
   void apply_mask_links();                                 // curved_boundary.cpp
   void apply_periodic();                                   // side_boundaries.cpp
+  void apply_sides();                                      // side_boundaries.cpp
   void apply_side(Side side);                              // side_boundaries.cpp
   void stream_collide();                                   // stream_collide.cpp
   bool compact_eligible() const;                           // compact_steps.cpp
@@ -316,7 +317,8 @@ private:
   // link_part_[t + 1]) and lie in one stretch of the lattice (order_link_parts).
   std::vector<std::int32_t> link_order_;
   std::vector<std::int32_t> link_part_;
-  int link_parts_age_ = 0; // passes since the split
+  int link_parts_age_ = 0;            // passes since the split
+  std::int64_t link_parts_extra_ = 0; // the last part's work besides its links
   // A disc at rest where its links were built: its momentum exchange is linear in f_in + f_out of
   // each link, so the link passes add those up over the steps (steps[k] of them) and
   // flush_rest_sums turns them into the force, torque and drag once, at the end of a call or
