@@ -113,6 +113,7 @@ template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundar
   }
   mask_dirty_ = true;
   std::fill(pdirty_.begin(), pdirty_.end(), 1);
+  bin_at_.clear(); // the bins wrap round periodic sides only
 }
 
 template <typename T> void Lattice<T>::set_solid(int i, int j, bool solid) {

@@ -272,4 +272,40 @@ TEST(MovingDisc, ANodeLeftInsideAnOverlappingDiscStaysSolid) {
   EXPECT_TRUE(std::isfinite(lat.total_mass()));
 }
 
+// The bins wrap round periodic sides only, so a side made periodic after they were built
+// rebuilds them: disc A, moving, frees nodes beside the seam that lie inside disc B's image
+// across it, and B takes them. (Found by a review: with the bins kept, 8 such nodes stayed fluid.)
+TEST(MovingDisc, BinsFollowASideMadePeriodic) {
+  LatticeParams p;
+  p.nx = 64;
+  p.ny = 48;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
+    lat.set_boundary(s, {BoundaryKind::Wall});
+  lat.add_disc(Disc{4.0, 24.0, 0.0, 0.0, 0.0, 6.0});
+  const int a = lat.add_disc(Disc{60.0, 24.0, 0.0, 0.0, 0.0, 5.0, false, Motion::Moving});
+  const int c = lat.add_disc(Disc{32.0, 40.0, 0.0, 0.0, 0.0, 4.0});
+  lat.step(1);
+  Disc dc = lat.disc(c);
+  dc.radius = 3.0; // frees nodes: the next step builds the bins
+  lat.update_disc(c, dc);
+  lat.step(1);
+  lat.set_boundary(Side::Left, {BoundaryKind::Periodic}); // and the right side with it
+  Disc da = lat.disc(a);
+  da.vx = -0.05;
+  lat.update_disc(a, da);
+  lat.step(40); // A moves 2 nodes, as far as the bins' slack
+  int inside = 0;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) {
+      double rx = i + 0.5 - 4.0;
+      rx -= p.nx * std::round(rx / p.nx);
+      if (std::hypot(rx, j + 0.5 - 24.0) >= 6.0) continue;
+      ++inside;
+      EXPECT_NE(lat.kind(i, j), NodeKind::Fluid) << "node " << i << ", " << j << " lies inside B";
+    }
+  EXPECT_GT(inside, 100);
+}
+
 } // namespace
