@@ -95,7 +95,9 @@ template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t 
 // write the ghost ring, the links solid nodes of their discs, and both read fluid nodes), so
 // the two may run at once. The caller asks only where no side is periodic: the periodic copies
 // must follow the links and precede the sides. A side node costs about 2.5 links (borehole_small:
-// its four sides 60-72 us a step, its 44 400 links 350-390 us on two threads).
+// its four sides 60-72 us a step, its 44 400 links 350-390 us on two threads). The sides' calls
+// of f() find the dense array in sync (the f() calls below, before the region, saw to it), so
+// they change nothing the other threads read.
 template <typename T> bool Lattice<T>::apply_disc_links(bool with_sides) {
   using namespace d2q9;
   const int nd = disc_count();
