@@ -242,11 +242,7 @@ TEST(MovingDisc, TheSameOnOneTwoAndThreeThreads) {
 // one behind covering nodes the one ahead leaves; at the end every node inside either is solid
 // and every node outside both is fluid, those the two left behind included.
 TEST(MovingDisc, ANodeLeftInsideAnOverlappingDiscStaysSolid) {
-  LatticeParams p;
-  p.nx = 96;
-  p.ny = 64;
-  p.tau = 0.8;
-  Lattice<double> lat(p);
+  Lattice<double> lat = box<double>(96, 64);
   constexpr double speed = 0.04, y = 32.0, ra = 8.0, rb = 6.0;
   const int a = lat.add_disc(Disc{30.0, y, speed, 0.0, 0.0, ra, false, Motion::Moving});
   const int b = lat.add_disc(Disc{24.0, y + 0.3, speed, 0.0, 0.0, rb, false, Motion::Moving});
@@ -254,8 +250,8 @@ TEST(MovingDisc, ANodeLeftInsideAnOverlappingDiscStaysSolid) {
   const double ax = lat.disc(a).x, bx = lat.disc(b).x;
   ASSERT_NEAR(ax, 30.0 + 750 * speed, 1e-9);
   int inside = 0, freed = 0;
-  for (int j = 0; j < p.ny; ++j)
-    for (int i = 0; i < p.nx; ++i) {
+  for (int j = 0; j < lat.ny(); ++j)
+    for (int i = 0; i < lat.nx(); ++i) {
       const double px = i + 0.5, py = j + 0.5;
       const double da = std::hypot(px - ax, py - y), db = std::hypot(px - bx, py - y - 0.3);
       const bool fluid = lat.kind(i, j) == NodeKind::Fluid;
@@ -276,11 +272,7 @@ TEST(MovingDisc, ANodeLeftInsideAnOverlappingDiscStaysSolid) {
 // rebuilds them: disc A, moving, frees nodes beside the seam that lie inside disc B's image
 // across it, and B takes them. (Found by a review: with the bins kept, 8 such nodes stayed fluid.)
 TEST(MovingDisc, BinsFollowASideMadePeriodic) {
-  LatticeParams p;
-  p.nx = 64;
-  p.ny = 48;
-  p.tau = 0.8;
-  Lattice<double> lat(p);
+  Lattice<double> lat = box<double>(64, 48);
   for (Side s : {Side::Left, Side::Right, Side::Bottom, Side::Top})
     lat.set_boundary(s, {BoundaryKind::Wall});
   lat.add_disc(Disc{4.0, 24.0, 0.0, 0.0, 0.0, 6.0});
@@ -297,10 +289,10 @@ TEST(MovingDisc, BinsFollowASideMadePeriodic) {
   lat.update_disc(a, da);
   lat.step(40); // A moves 2 nodes, as far as the bins' slack
   int inside = 0;
-  for (int j = 0; j < p.ny; ++j)
-    for (int i = 0; i < p.nx; ++i) {
+  for (int j = 0; j < lat.ny(); ++j)
+    for (int i = 0; i < lat.nx(); ++i) {
       double rx = i + 0.5 - 4.0;
-      rx -= p.nx * std::round(rx / p.nx);
+      rx -= lat.nx() * std::round(rx / lat.nx());
       if (std::hypot(rx, j + 0.5 - 24.0) >= 6.0) continue;
       ++inside;
       EXPECT_NE(lat.kind(i, j), NodeKind::Fluid) << "node " << i << ", " << j << " lies inside B";
