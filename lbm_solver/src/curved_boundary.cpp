@@ -58,6 +58,7 @@ template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t 
   auto clamped = [](double c, int n) { // any c, NaN too, gives a tile
     return c >= 0.0 ? (c < n ? static_cast<int>(c) : n - 1) : 0;
   };
+  auto work = [&](int k) { return 8 + std::int64_t(links_[k].size()); };
   auto tile = [&](int k) {
     return clamped(std::floor(py_[k] / tile_rows), rows) * columns +
            clamped(std::floor(px_[k] / tile_columns), columns);
@@ -72,7 +73,7 @@ template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t 
   std::int64_t total = extra;
   for (int k = 0; k < nd; ++k) {
     link_order_[static_cast<std::size_t>(start[static_cast<std::size_t>(tile(k))]++)] = k;
-    total += 8 + std::int64_t(links_[k].size());
+    total += work(k);
   }
   std::vector<std::int32_t> part(static_cast<std::size_t>(nd));
   link_part_.assign(static_cast<std::size_t>(parts) + 1, 0);
@@ -81,7 +82,7 @@ template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t 
     const auto t = static_cast<std::int32_t>(done * parts / total);
     part[static_cast<std::size_t>(k)] = t;
     ++link_part_[static_cast<std::size_t>(t) + 1];
-    done += 8 + std::int64_t(links_[k].size());
+    done += work(k);
   }
   for (int t = 0; t < parts; ++t) link_part_[std::size_t(t) + 1] += link_part_[std::size_t(t)];
   std::vector<std::int32_t> next(link_part_.begin(), link_part_.end() - 1);
@@ -210,7 +211,7 @@ template <typename T> void Lattice<T>::disc_links(int k, int next_disc, T* const
   add_link_sums(k, {force_x, force_y, torque, dxx, dxy, dyy, dr});
 }
 
-// A disc at rest where its links were built: apply_disc_links with no wall term, the wall point
+// A disc at rest where its links were built: disc_links with no wall term, the wall point
 // and weights those of the build, and f_in + f_out added to the link's sum (RestSums). Compact
 // steps do the same, bit for bit.
 template <typename T> void Lattice<T>::rest_disc_links(int k, T* const (&fa)[d2q9::q]) {
@@ -234,7 +235,7 @@ template <typename T> void Lattice<T>::rest_disc_links(int k, T* const (&fa)[d2q
 }
 
 // The sums of the discs at rest into their force, torque and drag: the momentum exchange of
-// apply_disc_links with the wall at rest, e_a (f_in + f_out - 2 w_a rho0) a link and step, and
+// disc_links with the wall at rest, e_a (f_in + f_out - 2 w_a rho0) a link and step, and
 // its drag terms, the same every step.
 template <typename T> void Lattice<T>::flush_rest_sums() {
   using namespace d2q9;

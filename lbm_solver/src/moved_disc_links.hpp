@@ -1,5 +1,5 @@
 // The links of a disc in motion, eight at a time in AVX-512 lanes: the arithmetic of the scalar
-// loop in apply_disc_links (curved_boundary.cpp), which derives each link's wall fraction (once
+// loop in disc_links (curved_boundary.cpp), which derives each link's wall fraction (once
 // the disc has moved), Yu et al.'s weights, the wall term and the momentum exchange every step, so
 // that it is bound by its arithmetic, not its memory (as costly per link on a lattice that fits
 // in L2). The link records and the populations are gathered, the values sent back scattered.
@@ -187,13 +187,13 @@ LinkSums moved_disc_links(const Link* links, std::size_t nl, T* const (&fa)[d2q9
     const __m512d eu = _mm512_fmadd_pd(e_x, uwx, _mm512_mul_pd(e_y, uwy));
     const __m512d rho_w = c.rho_w, f_in = c.f_in, f_arrived = c.f_arrived, f_away = c.f_away;
     const __m512d wall_term = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(six, w_a), rho_w), eu);
-    // Yu et al. 2003 (the seed's Eq. 5), as in apply_disc_links.
+    // Yu et al. 2003 (the seed's Eq. 5), as in disc_links.
     __m512d f_out = _mm512_mul_pd(w_arrived, f_arrived);
     f_out = _mm512_fmadd_pd(w_in, f_in, f_out);
     f_out = _mm512_fmadd_pd(w_away, f_away, f_out);
     f_out = _mm512_fnmadd_pd(w_wall, wall_term, f_out);
     scatter(m, c.at_target, fa[0], f_out);
-    // Wen et al. 2014, less the reference pressure (see apply_disc_links).
+    // Wen et al. 2014, less the reference pressure (see disc_links).
     const __m512d gauge = _mm512_fnmadd_pd(two_rho0, w_a, _mm512_add_pd(f_in, f_out));
     const __m512d diff = _mm512_sub_pd(f_in, f_out);
     const __m512d lfx = _mm512_fnmadd_pd(uwx, diff, _mm512_mul_pd(e_x, gauge));
