@@ -2,6 +2,7 @@
 // the solid node's slot so the bulk pull finds it, with the Galilean-invariant momentum exchange of
 // Wen et al. (2014) for the force and torque; plain bounce-back on the static solid mask.
 #include "hf/lbm/lattice.hpp"
+#include "hf/lbm/two_ended_split.hpp"
 
 #include "link_geometry.hpp"
 #include "moved_disc_links.hpp"
@@ -107,14 +108,16 @@ template <typename T> bool Lattice<T>::apply_disc_links(bool with_sides) {
   const int parts = nd >= min_parallel_discs ? threads() : 1;
   const bool sides = with_sides && parts > 1;
   order_link_parts(parts, sides ? 5 * (std::int64_t(nx_) + ny_) : 0);
-#pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
-  for (int t = 0; t < parts; ++t) {
-    if (sides && t == parts - 1) apply_sides();
-    const std::int32_t p1 = link_part_[static_cast<std::size_t>(t) + 1];
-    for (std::int32_t p = link_part_[static_cast<std::size_t>(t)]; p < p1; ++p)
-      disc_links(link_order_[static_cast<std::size_t>(p)],
-                 p + 1 < p1 ? link_order_[static_cast<std::size_t>(p) + 1] : -1, fa);
-  }
+  // A thread done early takes discs from the end of another's part (two_ended_split.hpp).
+  TwoEndedSplit split(link_part_, 4, sides);
+#pragma omp parallel num_threads(parts) if (parts > 1)
+  split.run(
+      [&](std::int32_t p0, std::int32_t p1) {
+        for (std::int32_t p = p0; p < p1; ++p)
+          disc_links(link_order_[static_cast<std::size_t>(p)],
+                     p + 1 < p1 ? link_order_[static_cast<std::size_t>(p) + 1] : -1, fa);
+      },
+      [&] { apply_sides(); });
   return sides;
 }
 

@@ -4,6 +4,7 @@
 // ghost neighbours, and the runs are widened to whole vectors over non-fluid nodes (rebuild_runs),
 // whose lanes only the health check leaves out.
 #include "hf/lbm/lattice.hpp"
+#include "hf/lbm/two_ended_split.hpp"
 
 #include "collision.hpp"
 #include "vec512.hpp"
@@ -167,7 +168,9 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
 #endif
 };
 
-// `shifted`: the phase in which the x directions stream off the vector bounds.
+// `shifted`: the phase in which the x directions stream off the vector bounds. Each thread
+// has its share of the rows, and one done early takes rows from the top of another's
+// (two_ended_split.hpp).
 template <typename Kernel, typename Runs>
 void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uint8_t>& widened,
               bool shifted, int ny, int threads, bool parallel, double& max_u2,
@@ -175,28 +178,29 @@ void run_bulk(const Kernel& kernel, const Runs& runs, const std::vector<std::uin
   using T = std::remove_const_t<std::remove_pointer_t<decltype(kernel.density)>>;
   T mu2 = T(0);
   std::int64_t nbad = 0;
-#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)                      \
-    reduction(max : mu2) reduction(+ : nbad)
-  for (int j = 0; j < ny; ++j) {
-    const auto row = static_cast<std::size_t>(j);
-    for (const auto& run : runs[row]) {
+  TwoEndedSplit split(even_segments(ny, parallel ? threads : 1), 2);
+#pragma omp parallel num_threads(threads) if (parallel) reduction(max : mu2) reduction(+ : nbad)
+  split.run([&](std::int64_t j0, std::int64_t j1) {
+    for (auto row = static_cast<std::size_t>(j0); row < static_cast<std::size_t>(j1); ++row) {
+      for (const auto& run : runs[row]) {
 #if defined(__AVX512F__)
-      if (shifted) {
-        if (widened[row])
-          kernel.template shifted<true>(run.begin, run.end, mu2, nbad);
-        else
-          kernel.template shifted<false>(run.begin, run.end, mu2, nbad);
-        continue;
-      }
+        if (shifted) {
+          if (widened[row])
+            kernel.template shifted<true>(run.begin, run.end, mu2, nbad);
+          else
+            kernel.template shifted<false>(run.begin, run.end, mu2, nbad);
+          continue;
+        }
 #else
-      (void)shifted;
+        (void)shifted;
 #endif
-      if (widened[row])
-        kernel.template operator()<true>(run.begin, run.end, mu2, nbad);
-      else
-        kernel.template operator()<false>(run.begin, run.end, mu2, nbad);
+        if (widened[row])
+          kernel.template operator()<true>(run.begin, run.end, mu2, nbad);
+        else
+          kernel.template operator()<false>(run.begin, run.end, mu2, nbad);
+      }
     }
-  }
+  });
   max_u2 = double(mu2);
   bad = nbad;
 }
