@@ -92,14 +92,14 @@ template <typename T> void Lattice<T>::order_link_parts(int parts, std::int64_t 
         k;
 }
 
-// With `with_sides`, on more than one thread, the last thread also applies the sides (and the
-// function says so): no slot a side reads or writes is one a link reads or writes (the sides
-// write the ghost ring, the links solid nodes of their discs, and both read fluid nodes), so
-// the two may run at once. The caller asks only where no side is periodic: the periodic copies
-// must follow the links and precede the sides. A side node costs about 2.5 links (borehole_small:
-// its four sides 60-72 us a step, its 44 400 links 350-390 us on two threads). The sides' calls
-// of f() find the dense array in sync (the f() calls below, before the region, saw to it), so
-// they change nothing the other threads read.
+// With `with_sides`, on more than one thread, the thread that takes the last part also applies the
+// sides (and the function says so): no slot a side reads or writes is one a link reads or writes
+// (the sides write the ghost ring, the links solid nodes of their discs, and both read fluid
+// nodes), so the two may run at once. The caller asks only where no side is periodic: the periodic
+// copies must follow the links and precede the sides. A side node costs about 2.5 links
+// (borehole_small: its four sides 60-72 us a step, its 44 400 links 350-390 us on two threads). The
+// sides' calls of f() find the dense array in sync (the f() calls below, before the region, saw to
+// it), so they change nothing the other threads read.
 template <typename T> bool Lattice<T>::apply_disc_links(bool with_sides) {
   using namespace d2q9;
   const int nd = disc_count();
@@ -121,7 +121,8 @@ template <typename T> bool Lattice<T>::apply_disc_links(bool with_sides) {
   return sides;
 }
 
-// Disc k's links; next_disc is the disc the same thread takes after it (-1: none).
+// Disc k's links; next_disc is the disc the same thread takes after it in its chunk (-1: none),
+// whose lines it fetches.
 template <typename T> void Lattice<T>::disc_links(int k, int next_disc, T* const (&fa)[d2q9::q]) {
   using namespace d2q9;
   const double rho0 = params_.rho0;

@@ -53,7 +53,8 @@ TEST(TwoEndedSplit, EveryItemOnceOnAnyNumberOfThreads) {
       for (int threads : {1, 2, 3, 5}) {
         for (bool with_extra : {false, true}) {
           SCOPED_TRACE("n " + std::to_string(n) + ", segments " + std::to_string(segments) +
-                       ", threads " + std::to_string(threads));
+                       ", threads " + std::to_string(threads) +
+                       (with_extra ? ", with the extra task" : ""));
           TwoEndedSplit split(even_segments(n, segments), 4, with_extra);
           int extras = 0;
           const std::vector<int> taker = run_split(split, n, threads, extras);
@@ -91,9 +92,12 @@ TEST(TwoEndedSplit, AThreadDoneEarlyHelpsAnother) {
   const std::vector<std::int32_t> bounds = even_segments(n, 2);
   TwoEndedSplit split(bounds, 4);
   std::vector<std::atomic<int>> taker(static_cast<std::size_t>(n));
+  std::atomic<int> ready{0};
   std::vector<std::thread> pool;
   for (int t = 0; t < 2; ++t)
     pool.emplace_back([&, t] {
+      ++ready;
+      while (ready.load() < 2) std::this_thread::yield();
       split.run([&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
           taker[static_cast<std::size_t>(i)] = t;
@@ -111,17 +115,23 @@ TEST(TwoEndedSplit, AThreadDoneEarlyHelpsAnother) {
 
 TEST(TwoEndedSplit, AThreadThatStartsLateTakesWhatIsLeft) {
   // The second thread starts only once the first has returned: the first has done both segments
-  // and the sides' task, and the second finds nothing.
+  // and the extra task, that one just before the last segment's items, and the second finds
+  // nothing.
   const std::int32_t n = 500;
-  TwoEndedSplit split(even_segments(n, 2), 4, true);
+  const std::vector<std::int32_t> bounds = even_segments(n, 2);
+  TwoEndedSplit split(bounds, 4, true);
   std::vector<int> count(2, 0);
-  int extras = 0;
+  int extras = 0, done_before_extra = -1;
   for (int t = 0; t < 2; ++t)
     split.run([&](std::int64_t b, std::int64_t e) { count[std::size_t(t)] += int(e - b); },
-              [&] { ++extras; });
+              [&] {
+                ++extras;
+                done_before_extra = count[0];
+              });
   EXPECT_EQ(count[0], n);
   EXPECT_EQ(count[1], 0);
   EXPECT_EQ(extras, 1);
+  EXPECT_EQ(done_before_extra, bounds[1]);
 }
 
 } // namespace

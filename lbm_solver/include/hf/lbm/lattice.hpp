@@ -313,8 +313,9 @@ private:
   std::vector<std::array<double, 2>> pore_shift_;
   std::vector<double> dxx_sum_, dxy_sum_, dyy_sum_, dr_sum_; // wall-term response, see drag()
   std::vector<std::vector<Link>> links_;
-  // The link pass's parts, one a thread: the discs of part t are link_order_[link_part_[t],
-  // link_part_[t + 1]) and lie in one stretch of the lattice (order_link_parts).
+  // The link pass's parts, one a thread, which one done early may help with (TwoEndedSplit): the
+  // discs of part t are link_order_[link_part_[t], link_part_[t + 1]) and lie in one stretch of
+  // the lattice (order_link_parts).
   std::vector<std::int32_t> link_order_;
   std::vector<std::int32_t> link_part_;
   int link_parts_age_ = 0;            // passes since the split

@@ -4,9 +4,9 @@
 // the master then waited as long). The items are cut into segments, one a thread. A thread takes
 // the next segment nobody has started and works it upwards, in chunks; once none is left, it
 // works the next one downwards from its top, until it meets that segment's owner. So a thread that
-// starts late simply does less, each thread walks one stretch of items (neighbours in the lattice
-// stay on one thread, until the meeting), and any number of threads, one too, does every item
-// exactly once.
+// starts late simply does less, each thread walks its own stretch of items and at most the top of
+// one other (neighbours in the lattice stay on one thread but where two stretches meet), and any
+// number of threads, one too, does every item exactly once.
 #pragma once
 #include <algorithm>
 #include <atomic>
@@ -17,12 +17,12 @@ namespace hf::lbm {
 
 class TwoEndedSplit {
 public:
-  // bounds: each segment's first item, then the end of the last; chunks of at least min_chunk
-  // items, an eighth of what is left of the segment while that is more; with_extra: one more task,
-  // done first by the thread that takes the last segment.
+  // bounds: each segment's first item, then the end of the last; chunks of an eighth of what is
+  // left of the segment, min_chunk items (at least one) while that is less, the rest if still
+  // less; with_extra: one more task, done first by the thread that takes the last segment.
   TwoEndedSplit(std::vector<std::int32_t> bounds, std::int32_t min_chunk, bool with_extra = false)
-      : bounds_(std::move(bounds)), claimed_(bounds_.size() - 1), min_chunk_(min_chunk),
-        extra_(with_extra) {}
+      : bounds_(std::move(bounds)), claimed_(bounds_.size() - 1),
+        min_chunk_(std::max<std::int32_t>(1, min_chunk)), extra_(with_extra) {}
 
   // What every thread of the region calls: items(begin, end) for each chunk it takes, and
   // extra() once in all.
