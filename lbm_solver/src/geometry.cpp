@@ -87,7 +87,7 @@ template <typename T> void Lattice<T>::move_discs() {
                      "lower the particle's speed or the DEM time step");
     ptravel_[k] += std::sqrt(pvx_[k] * pvx_[k] + pvy_[k] * pvy_[k]);
     // Only nodes within the distance travelled since the last paint can have changed side.
-    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + 0.5, true);
+    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + repaint_spare, true);
     moved = true;
   }
   if (moved || !released_.empty() || !changed_.empty()) settle_released(true);

@@ -307,6 +307,11 @@ private:
   std::vector<double> bx_, by_;      // centre when the links were built
   std::vector<double> pslack_;       // distance from the surface to the nearest node, last paint
   std::vector<double> ptravel_;      // distance the surface moved since the last paint
+  // A repaint looks at the nodes within the distance travelled of the surface, where any that
+  // changed side must be, and this much more: the slack it finds is capped there, but the node
+  // nearest a surface is almost always nearer (bench moving_discs: the same 319 226 repaints with
+  // 0.1 as with 0.5, 2.1 instead of 9.1 million nodes looked at).
+  static constexpr double repaint_spare = 0.1;
   std::vector<double> fx_sum_, fy_sum_, t_sum_;
   std::vector<std::uint8_t> pfelt_; // see felt_fluid()
   // Displacement of each disc since the pores were found or it last woke those beside it.
