@@ -85,12 +85,18 @@ template <typename T> void Lattice<T>::move_discs() {
                      std::to_string(std::hypot(pvx_[k], pvy_[k])) +
                      " nodes per step): it moves too fast for the lattice or went through a wall; "
                      "lower the particle's speed or the DEM time step");
-    ptravel_[k] += std::sqrt(pvx_[k] * pvx_[k] + pvy_[k] * pvy_[k]);
-    // Only nodes within the distance travelled since the last paint can have changed side.
-    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + repaint_spare, true);
+    travel(k, std::sqrt(pvx_[k] * pvx_[k] + pvy_[k] * pvy_[k]));
     moved = true;
   }
   if (moved || !released_.empty() || !changed_.empty()) settle_released(true);
+}
+
+// Disc k's surface has moved `distance` more: no node can change side until it has travelled as
+// far as the nearest node was at the last paint, and then only nodes within the distance
+// travelled since can have.
+template <typename T> void Lattice<T>::travel(int k, double distance) {
+  ptravel_[k] += distance;
+  if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + repaint_spare, true);
 }
 
 template <typename T> void Lattice<T>::paint_disc(int k, double margin, bool account) {
@@ -450,6 +456,8 @@ template void Lattice<float>::move_discs();
 template void Lattice<double>::move_discs();
 template void Lattice<float>::paint_disc(int, double, bool);
 template void Lattice<double>::paint_disc(int, double, bool);
+template void Lattice<float>::travel(int, double);
+template void Lattice<double>::travel(int, double);
 template void Lattice<float>::settle_released(bool);
 template void Lattice<double>::settle_released(bool);
 template void Lattice<float>::refresh_geometry();

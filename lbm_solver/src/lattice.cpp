@@ -211,10 +211,8 @@ template <typename T> void Lattice<T>::update_disc(int k, const Disc& d) {
     px_[k] = d.x;
     py_[k] = d.y;
     pr_[k] = d.radius;
-    // As in move_discs: no node can change side until the surface has travelled as far as the
-    // nearest node. Released nodes settle at the next step, all at once.
-    ptravel_[k] += jump;
-    if (ptravel_[k] >= pslack_[k]) paint_disc(k, ptravel_[k] + repaint_spare, true);
+    // Released nodes settle at the next step, all at once.
+    travel(k, jump);
   }
 }
 

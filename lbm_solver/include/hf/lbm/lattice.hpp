@@ -173,6 +173,7 @@ private:
   // Step phases, each in its own source file.
   void move_discs();                                                         // geometry.cpp
   void paint_disc(int k, double margin, bool account);                       // geometry.cpp
+  void travel(int k, double distance);                                       // geometry.cpp
   void settle_released(bool account);                                        // geometry.cpp
   void reclaim_overlapped();                                                 // geometry.cpp
   void mark_links_near_changes();                                            // geometry.cpp
