@@ -42,13 +42,16 @@ template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
 }
 
 template <typename T> double Lattice<T>::region_pressure() const {
+  using namespace d2q9;
+  const T* fa[q];
+  for (int a = 0; a < q; ++a) fa[a] = f(a);
   double sum = 0.0;
   std::int64_t count = 0;
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
       continue;
-    double rho, ux, uy;
-    node_moments(static_cast<std::size_t>(node), rho, ux, uy);
+    double rho = 0.0; // in node_moments' order
+    for (int a = 0; a < q; ++a) rho += fa[a][static_cast<std::size_t>(node)];
     sum += rho;
     ++count;
   }
@@ -58,12 +61,14 @@ template <typename T> double Lattice<T>::region_pressure() const {
 template <typename T> void Lattice<T>::inject() {
   using namespace d2q9;
   if (injection_.mode == InjectionMode::None) return;
+  T* fa[q];
+  for (int a = 0; a < q; ++a) fa[a] = f(a);
   double mass = 0.0;
   std::int64_t count = 0;
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
       continue;
-    for (int a = 0; a < q; ++a) mass += f(a)[static_cast<std::size_t>(node)];
+    for (int a = 0; a < q; ++a) mass += fa[a][static_cast<std::size_t>(node)];
     ++count;
   }
   if (count == 0 || mass <= 0.0) return;
@@ -90,7 +95,7 @@ template <typename T> void Lattice<T>::inject() {
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
       continue;
-    for (int a = 0; a < q; ++a) f(a)[static_cast<std::size_t>(node)] *= scale;
+    for (int a = 0; a < q; ++a) fa[a][static_cast<std::size_t>(node)] *= scale;
     density_[static_cast<std::size_t>(node)] *= scale;
   }
   injected_mass_ += added;

@@ -312,10 +312,18 @@ template <typename T> void Lattice<T>::reset_forces() {
 
 template <typename T>
 void Lattice<T>::node_moments(std::size_t node, double& rho, double& ux, double& uy) const {
+  const T* fa[d2q9::q];
+  for (int a = 0; a < d2q9::q; ++a) fa[a] = f(a);
+  node_moments(fa, node, rho, ux, uy);
+}
+
+template <typename T>
+void Lattice<T>::node_moments(const T* const* f, std::size_t node, double& rho, double& ux,
+                              double& uy) const {
   using namespace d2q9;
   double r = 0.0, jx = 0.0, jy = 0.0;
   for (int a = 0; a < q; ++a) {
-    const double fa = f(a)[node];
+    const double fa = f[a][node];
     r += fa;
     jx += ex[a] * fa;
     jy += ey[a] * fa;

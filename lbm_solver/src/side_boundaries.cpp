@@ -90,7 +90,7 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
     }
     if (kind_[xf] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue;
     double rho = 0.0, ux = 0.0, uy = 0.0;
-    if (needs_moments) node_moments(xf, rho, ux, uy);
+    if (needs_moments) node_moments(fa, xf, rho, ux, uy);
     double uwx = b.velocity[0], uwy = b.velocity[1];
     if (b.kind == BoundaryKind::Pressure) {
       // Wall velocity extrapolated from the two nodes next to the boundary.
@@ -99,7 +99,7 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
       uwy = uy;
       if (kind_[xff] == static_cast<std::uint8_t>(NodeKind::Fluid)) {
         double rho2, ux2, uy2;
-        node_moments(xff, rho2, ux2, uy2);
+        node_moments(fa, xff, rho2, ux2, uy2);
         uwx = 1.5 * ux - 0.5 * ux2;
         uwy = 1.5 * uy - 0.5 * uy2;
       }

@@ -162,6 +162,10 @@ private:
   // Padded index of (i, j) after periodic wrapping; a ghost node where the side is not periodic.
   std::size_t wrapped(int i, int j) const;
   void node_moments(std::size_t node, double& rho, double& ux, double& uy) const;
+  // The same from fa[a] = f(a), taken once by a caller that visits many nodes (f() checks the
+  // compact array's state on every call).
+  void node_moments(const T* const* fa, std::size_t node, double& rho, double& ux,
+                    double& uy) const;
   // Equilibrium at (rho, ux, uy) on one node, as set_node_equilibrium without asking for a new
   // search for closed pores.
   void write_equilibrium(std::size_t node, double rho, double ux, double uy);
