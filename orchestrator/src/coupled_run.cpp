@@ -7,6 +7,7 @@
 #include "hf/cp/typed.hpp"
 #include "hf/errors.hpp"
 #include "hf/xdmf.hpp"
+#include "placement.hpp"
 #include "progress.hpp"
 #include "run_summary.hpp"
 #include "solver_process.hpp"
@@ -223,6 +224,10 @@ void CoupledRun::start() {
     // ipc paths are limited to about 100 characters: keep the socket short, in /tmp.
     bind = "ipc:///tmp/hydrofrac-" + std::to_string(::getpid()) + ".sock";
   }
+  const Placement place = plan_placement(allowed_cpus(), cfg_.pin, cfg_.scheme == Scheme::Serial,
+                                         opt_.attach, openmp_binding_in_environment());
+  // Before the endpoint: the I/O thread its socket starts takes this thread's core.
+  if (!place.messages.empty()) bind_thread(place.messages);
   endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);
   print_lines(std::cout, "orchestrator: coupling endpoint " + endpoint_->endpoint());
   if (opt_.attach) {
@@ -230,11 +235,15 @@ void CoupledRun::start() {
                                endpoint_->endpoint());
     return;
   }
+  print_lines(std::cout, place.note);
   for (const std::string role : kRoles) {
-    std::vector<std::string> cmd = role == "dem" ? cfg_.dem_command : cfg_.lbm_command;
+    const bool lbm = role == "lbm";
+    std::vector<std::string> cmd = lbm ? cfg_.lbm_command : cfg_.dem_command;
     cmd.push_back("--connect");
     cmd.push_back(endpoint_->endpoint());
-    children_[role] = std::make_unique<SolverProcess>(role, cmd);
+    // The DEM inherits this thread's core; the LBM gets its own cores and places.
+    children_[role] = lbm ? std::make_unique<SolverProcess>(role, cmd, place.lbm_env, place.lbm)
+                          : std::make_unique<SolverProcess>(role, cmd);
   }
 }
 

@@ -28,6 +28,11 @@ Schema coupling_schema() {
                   "has moved this far since it last went; 0 sends every particle every window")
           .def("0.01")
           .at_least(0),
+      Param::boolean("pin",
+                     "in the serial scheme, the orchestrator, the DEM and the LBM's first thread "
+                     "share one core and the LBM's other threads take the rest, so that messages "
+                     "need not wake another core; false leaves the processes to the system")
+          .def("true"),
       Param::text("endpoint",
                   "where the orchestrator binds: empty for an ipc:// socket in /tmp, or "
                   "tcp://HOST:PORT (needed with --attach)")
@@ -61,6 +66,7 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   cfg.connect_deadline_s = s.real("connect_deadline");
   cfg.progress_interval_s = s.real("progress_interval");
   cfg.move_tolerance = s.real("move_tolerance");
+  cfg.pin = s.flag("pin");
   cfg.endpoint = s.text("endpoint");
   if (!cfg.endpoint.empty() && cfg.endpoint.rfind("tcp://", 0) != 0 &&
       cfg.endpoint.rfind("ipc://", 0) != 0)

@@ -13,6 +13,7 @@ struct CouplingConfig {
   double end_time = 0;
   std::int64_t lbm_steps_per_window = 1;
   double move_tolerance = 0.01; // in lattice spacings, see kinematics_filter.hpp
+  bool pin = true;              // share one core for the messages (placement.hpp)
   double step_deadline_s = 60, connect_deadline_s = 30, progress_interval_s = 2;
   std::string endpoint;
   std::vector<std::string> dem_command, lbm_command;

@@ -1,6 +1,7 @@
 #include "solver_process.hpp"
 #include "console.hpp"
 #include "hf/errors.hpp"
+#include "placement.hpp"
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -46,7 +47,8 @@ std::string describe_status(int status) {
   return "ended with status " + std::to_string(status);
 }
 
-SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& command)
+SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& command,
+                             const std::vector<std::string>& env, const std::vector<int>& cpus)
     : role_(std::move(role)) {
   if (command.empty()) throw UsageError("no command given for the " + role_ + " solver");
   int out[2], err[2], exec_fail[2];
@@ -65,8 +67,15 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
   std::vector<char*> envp;
   for (char** e = environ; *e; ++e) envp.push_back(*e);
   if (!std::getenv("OMP_WAIT_POLICY")) envp.push_back(passive);
+  std::vector<std::string> added = env; // alive until exec
+  for (std::string& e : added) envp.push_back(e.data());
   envp.push_back(nullptr);
+  // The child inherits the binding of the thread that forks it: this one takes `cpus` for the
+  // fork and then its own again.
+  const std::vector<int> own = cpus.empty() ? std::vector<int>{} : allowed_cpus();
+  if (!cpus.empty()) bind_thread(cpus);
   pid_ = ::fork();
+  if (pid_ != 0 && !cpus.empty()) bind_thread(own);
   if (pid_ < 0) throw RunError("cannot fork the " + role_ + " solver");
   if (pid_ == 0) {
     // The orchestrator handles Ctrl-C and tells its solvers to finish: keep the terminal's SIGINT

@@ -10,8 +10,10 @@ namespace hf::orch {
 
 class SolverProcess {
 public:
-  // Starts `command` (argv) for `role`. Throws UsageError if it cannot be started.
-  SolverProcess(std::string role, const std::vector<std::string>& command);
+  // Starts `command` (argv) for `role`, with `env` ("NAME=value") added to the environment and,
+  // unless `cpus` is empty, on those cores. Throws UsageError if it cannot be started.
+  SolverProcess(std::string role, const std::vector<std::string>& command,
+                const std::vector<std::string>& env = {}, const std::vector<int>& cpus = {});
   ~SolverProcess();
   SolverProcess(const SolverProcess&) = delete;
   SolverProcess& operator=(const SolverProcess&) = delete;

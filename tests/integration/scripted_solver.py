@@ -68,7 +68,9 @@ class Scripted(hfcp.Participant):
         if self.args.counts:
             with open(self.args.counts, "w") as f:
                 json.dump({"steps": self.steps, "windows": self.windows, "dt": self.dt,
-                           "reason": reason}, f)
+                           "reason": reason, "cpus": sorted(os.sched_getaffinity(0)),
+                           "omp_places": os.environ.get("OMP_PLACES"),
+                           "omp_proc_bind": os.environ.get("OMP_PROC_BIND")}, f)
 
 
 def main():

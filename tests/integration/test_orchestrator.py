@@ -34,10 +34,16 @@ def load(*parts):
         return json.load(f)
 
 
-def run(case, *extra, timeout=60):
+BINDING = ("OMP_PLACES", "OMP_PROC_BIND", "GOMP_CPU_AFFINITY")
+
+
+def run(case, *extra, timeout=60, env=None):
+    """The orchestrator on `case`; `env`: variables set for it, the OpenMP bindings unset."""
+    environment = {k: v for k, v in os.environ.items() if k not in BINDING}
+    environment.update(env or {})
     t0 = time.monotonic()
     p = subprocess.run([ORCHESTRATOR, case] + list(extra), capture_output=True, text=True,
-                       timeout=timeout)
+                       timeout=timeout, env=environment)
     return p, time.monotonic() - t0
 
 
@@ -78,6 +84,51 @@ class Schemes(unittest.TestCase):
                 walls[scheme] = load(d, "run", "run.json")["timings_s"]["window_loop"]
         print("window loop: serial %.2f s, parallel %.2f s" % (walls["serial"], walls["parallel"]))
         self.assertLess(walls["parallel"], walls["serial"] / 1.3)
+
+
+@unittest.skipIf(len(os.sched_getaffinity(0)) < 2, "pinning needs two cores")
+class Placement(unittest.TestCase):
+    """[coupling] pin: the orchestrator, the DEM and the LBM's first thread on one core."""
+
+    cores = sorted(os.sched_getaffinity(0))
+
+    def placed(self, coupling="", env=None):
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, coupling=coupling), env=env)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            return p.stdout, load(d, "dem.json"), load(d, "lbm.json")
+
+    def test_serial_shares_the_first_core_and_gives_the_lbm_every_core(self):
+        out, dem, lbm = self.placed()
+        first = self.cores[0]
+        self.assertEqual(dem["cpus"], [first])
+        self.assertEqual(lbm["cpus"], self.cores)
+        self.assertEqual(lbm["omp_places"], ",".join("{%d}" % c for c in self.cores))
+        self.assertEqual(lbm["omp_proc_bind"], "close")
+        self.assertIsNone(dem["omp_places"])
+        self.assertIn("the LBM's first thread on core %d" % first, out)
+
+    def check_left_to_the_system(self, out, dem, lbm, why):
+        self.assertEqual(dem["cpus"], self.cores)
+        self.assertEqual(lbm["cpus"], self.cores)
+        self.assertIn("processes not pinned (%s)" % why, out)
+
+    def test_pin_false_leaves_the_processes_alone(self):
+        out, dem, lbm = self.placed(coupling="pin = false")
+        self.check_left_to_the_system(out, dem, lbm, "[coupling] pin = false")
+        self.assertIsNone(lbm["omp_places"])
+
+    def test_the_parallel_scheme_is_not_pinned(self):
+        out, dem, lbm = self.placed(coupling='scheme = "parallel"')
+        self.check_left_to_the_system(out, dem, lbm,
+                                      "the parallel scheme computes both solvers at once")
+        self.assertIsNone(lbm["omp_proc_bind"])
+
+    def test_a_binding_of_the_users_own_is_left_to_rule(self):
+        out, dem, lbm = self.placed(env={"OMP_PLACES": "{%d}" % self.cores[-1]})
+        self.check_left_to_the_system(out, dem, lbm, "OMP_PLACES is set")
+        self.assertEqual(lbm["omp_places"], "{%d}" % self.cores[-1])
+        self.assertIsNone(lbm["omp_proc_bind"])
 
 
 class Faults(unittest.TestCase):

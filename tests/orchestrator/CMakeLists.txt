@@ -1,0 +1,1 @@
+hf_add_gtest(orchestrator_tests placement_test.cpp LIBS hf_orchestrator)
