@@ -224,8 +224,12 @@ void CoupledRun::start() {
     // ipc paths are limited to about 100 characters: keep the socket short, in /tmp.
     bind = "ipc:///tmp/hydrofrac-" + std::to_string(::getpid()) + ".sock";
   }
-  const Placement place = plan_placement(allowed_cpus(), cfg_.pin, cfg_.scheme == Scheme::Serial,
-                                         opt_.attach, openmp_binding_in_environment());
+  auto plan = [&](const std::vector<int>& cores) {
+    return plan_placement(cores, cfg_.pin, cfg_.scheme == Scheme::Serial, opt_.attach,
+                          openmp_binding_in_environment());
+  };
+  Placement place = plan(allowed_cpus());
+  if (!place.messages.empty()) place = plan(least_busy_first(place.lbm, 0.1));
   // Before the endpoint: the I/O thread its socket starts takes this thread's core.
   if (!place.messages.empty()) bind_thread(place.messages);
   endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);

@@ -1,9 +1,15 @@
 #include "placement.hpp"
 #include "hf/errors.hpp"
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <map>
 #include <sched.h>
+#include <sstream>
+#include <thread>
 
 namespace hf::orch {
 
@@ -16,7 +22,7 @@ std::string core_list(const std::vector<int>& cpus, std::size_t from) {
 }
 } // namespace
 
-Placement plan_placement(const std::vector<int>& allowed, bool wanted, bool serial, bool attach,
+Placement plan_placement(const std::vector<int>& cores, bool wanted, bool serial, bool attach,
                          const std::string& user_binding) {
   Placement p;
   if (attach) return p; // the solvers run elsewhere: nothing to place
@@ -25,7 +31,7 @@ Placement plan_placement(const std::vector<int>& allowed, bool wanted, bool seri
     why = "[coupling] pin = false";
   else if (!serial)
     why = "the parallel scheme computes both solvers at once";
-  else if (allowed.size() < 2)
+  else if (cores.size() < 2)
     why = "one core";
   if (why) {
     p.note = std::string("orchestrator: processes not pinned (") + why + ")";
@@ -35,14 +41,14 @@ Placement plan_placement(const std::vector<int>& allowed, bool wanted, bool seri
     p.note = "orchestrator: processes not pinned (" + user_binding + " is set)";
     return p;
   }
-  p.messages = {allowed.front()};
-  p.lbm = allowed;
+  p.messages = {cores.front()};
+  p.lbm = cores;
   std::string places;
-  for (const int c : allowed) places += (places.empty() ? "{" : ",{") + std::to_string(c) + "}";
+  for (const int c : cores) places += (places.empty() ? "{" : ",{") + std::to_string(c) + "}";
   p.lbm_env = {"OMP_PLACES=" + places, "OMP_PROC_BIND=close"};
   p.note = "orchestrator: the orchestrator, the DEM and the LBM's first thread on core " +
-           std::to_string(allowed.front()) + ", the LBM's other threads on " +
-           (allowed.size() > 2 ? "cores " : "core ") + core_list(allowed, 1) +
+           std::to_string(cores.front()) + ", the LBM's other threads on " +
+           (cores.size() > 2 ? "cores " : "core ") + core_list(cores, 1) +
            " ([coupling] pin = false leaves them to the system)";
   return p;
 }
@@ -55,6 +61,43 @@ std::vector<int> allowed_cpus() {
   for (int c = 0; c < CPU_SETSIZE; ++c)
     if (CPU_ISSET(c, &set)) cpus.push_back(c);
   return cpus;
+}
+
+namespace {
+// Busy and total time of every core so far, in /proc/stat's ticks.
+std::map<int, std::pair<long long, long long>> core_ticks() {
+  std::map<int, std::pair<long long, long long>> ticks;
+  std::ifstream f("/proc/stat");
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("cpu", 0) != 0 || line.size() < 4 || line[3] < '0' || line[3] > '9') continue;
+    std::istringstream in(line.substr(3));
+    int core;
+    long long user, nice, system, idle, iowait = 0, irq = 0, softirq = 0, steal = 0;
+    if (!(in >> core >> user >> nice >> system >> idle)) continue;
+    in >> iowait >> irq >> softirq >> steal;
+    const long long busy = user + nice + system + irq + softirq + steal;
+    ticks[core] = {busy, busy + idle + iowait};
+  }
+  return ticks;
+}
+} // namespace
+
+std::vector<int> least_busy_first(std::vector<int> cores, double seconds) {
+  const auto before = core_ticks();
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  const auto after = core_ticks();
+  auto load = [&](int c) {
+    const auto a = before.find(c), b = after.find(c);
+    if (a == before.end() || b == after.end()) return 0.0;
+    const long long total = b->second.second - a->second.second;
+    return total > 0 ? double(b->second.first - a->second.first) / double(total) : 0.0;
+  };
+  std::vector<std::pair<double, int>> ranked;
+  for (const int c : cores) ranked.emplace_back(load(c), c);
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t i = 0; i < cores.size(); ++i) cores[i] = ranked[i].second;
+  return cores;
 }
 
 std::string openmp_binding_in_environment() {

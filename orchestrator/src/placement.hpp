@@ -18,14 +18,20 @@ struct Placement {
   std::string note;                 // for the log: where they went, or why nothing was pinned
 };
 
-// `allowed`: the cores the orchestrator may run on; `wanted`: [coupling] pin; `serial`: the
-// scheme; `attach`: the solvers are started elsewhere; `user_binding`: the name of an OpenMP
-// binding variable set in the environment (empty if none), which is left to rule.
-Placement plan_placement(const std::vector<int>& allowed, bool wanted, bool serial, bool attach,
+// `cores`: the cores the orchestrator may run on, the one for the messages first; `wanted`:
+// [coupling] pin; `serial`: the scheme; `attach`: the solvers are started elsewhere;
+// `user_binding`: the name of an OpenMP binding variable set in the environment (empty if none),
+// which is left to rule.
+Placement plan_placement(const std::vector<int>& cores, bool wanted, bool serial, bool attach,
                          const std::string& user_binding);
 
 // The cores the calling thread may run on.
 std::vector<int> allowed_cpus();
+// `cores`, the least busy over the next `seconds` first (as /proc/stat counts; ties and a system
+// without it keep the order). Two runs started one after the other then take different cores
+// for their messages: on the reference machine two borehole_small runs at once took 12.8 s each
+// with both on the first core, 7.1 s each unpinned.
+std::vector<int> least_busy_first(std::vector<int> cores, double seconds);
 // The first OpenMP binding variable set in the environment, or an empty string.
 std::string openmp_binding_in_environment();
 // Binds the calling thread to `cpus`; throws RunError if the system refuses.

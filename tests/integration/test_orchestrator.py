@@ -98,15 +98,17 @@ class Placement(unittest.TestCase):
             self.assertEqual(p.returncode, 0, p.stderr)
             return p.stdout, load(d, "dem.json"), load(d, "lbm.json")
 
-    def test_serial_shares_the_first_core_and_gives_the_lbm_every_core(self):
+    def test_serial_shares_one_core_and_gives_the_lbm_every_core(self):
         out, dem, lbm = self.placed()
-        first = self.cores[0]
-        self.assertEqual(dem["cpus"], [first])
+        self.assertEqual(len(dem["cpus"]), 1)
+        shared = dem["cpus"][0]  # the least busy core when the run started
         self.assertEqual(lbm["cpus"], self.cores)
-        self.assertEqual(lbm["omp_places"], ",".join("{%d}" % c for c in self.cores))
+        places = lbm["omp_places"].split(",")
+        self.assertEqual(places[0], "{%d}" % shared)  # the LBM's first thread there too
+        self.assertEqual(sorted(places), sorted("{%d}" % c for c in self.cores))
         self.assertEqual(lbm["omp_proc_bind"], "close")
         self.assertIsNone(dem["omp_places"])
-        self.assertIn("the LBM's first thread on core %d" % first, out)
+        self.assertIn("the LBM's first thread on core %d" % shared, out)
 
     def check_left_to_the_system(self, out, dem, lbm, why):
         self.assertEqual(dem["cpus"], self.cores)

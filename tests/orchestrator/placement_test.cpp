@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+using hf::orch::least_busy_first;
 using hf::orch::Placement;
 using hf::orch::plan_placement;
 
-TEST(Placement, SerialSharesTheFirstAllowedCoreAndGivesTheLbmEveryCore) {
+TEST(Placement, SerialSharesTheFirstCoreGivenAndGivesTheLbmEveryCore) {
   const Placement p = plan_placement({2, 5, 7}, true, true, false, "");
   EXPECT_EQ(p.messages, std::vector<int>({2}));
   EXPECT_EQ(p.lbm, std::vector<int>({2, 5, 7}));
@@ -36,4 +39,13 @@ TEST(Placement, NothingIsPinnedAndTheNoteSaysWhy) {
 TEST(Placement, SolversStartedElsewhereAreNotPlaced) {
   const Placement p = plan_placement({0, 1}, true, true, true, "");
   EXPECT_TRUE(p.messages.empty() && p.lbm.empty() && p.lbm_env.empty() && p.note.empty());
+}
+
+TEST(Placement, LeastBusyFirstReordersTheCoresGiven) {
+  const std::vector<int> cores = hf::orch::allowed_cpus();
+  ASSERT_FALSE(cores.empty());
+  std::vector<int> ranked = least_busy_first(cores, 0.02);
+  std::sort(ranked.begin(), ranked.end());
+  EXPECT_EQ(ranked, cores); // the same cores (which first depends on the machine's load)
+  EXPECT_EQ(least_busy_first({}, 0.0), std::vector<int>{});
 }
