@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -76,6 +77,7 @@ private:
   const CaseFile& case_;
   const CouplingConfig& cfg_;
   RunOptions opt_;
+  CoreClaim core_claim_; // the core of the messages, while the run lasts
   std::unique_ptr<cp::OrchestratorEndpoint> endpoint_;
   std::map<std::string, std::unique_ptr<SolverProcess>> children_;
   std::map<std::string, std::string> derived_;
@@ -229,7 +231,17 @@ void CoupledRun::start() {
                           openmp_binding_in_environment());
   };
   Placement place = plan(allowed_cpus());
-  if (!place.messages.empty()) place = plan(least_busy_first(place.lbm, 0.1));
+  if (!place.messages.empty()) {
+    const std::vector<int> cores = least_busy_first(place.lbm, 0.1);
+    const char* tmp = std::getenv("TMPDIR");
+    place = core_claim_.take(cores, tmp && *tmp ? tmp : "/tmp")
+                ? plan(cores)
+                : Placement{{},
+                            {},
+                            {},
+                            "orchestrator: processes not pinned (another run has "
+                            "pinned its own to these cores)"};
+  }
   // Before the endpoint: the I/O thread its socket starts takes this thread's core.
   if (!place.messages.empty()) bind_thread(place.messages);
   endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);

@@ -5,11 +5,14 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <map>
 #include <sched.h>
 #include <sstream>
+#include <sys/file.h>
 #include <thread>
+#include <unistd.h>
 
 namespace hf::orch {
 
@@ -98,6 +101,31 @@ std::vector<int> least_busy_first(std::vector<int> cores, double seconds) {
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   for (std::size_t i = 0; i < cores.size(); ++i) cores[i] = ranked[i].second;
   return cores;
+}
+
+CoreClaim::~CoreClaim() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool CoreClaim::take(const std::vector<int>& cores, const std::string& dir) {
+  std::vector<int> held;
+  bool free = true;
+  for (const int c : cores) {
+    const std::string path = dir + "/hydrofrac-core-" + std::to_string(c) + ".lock";
+    // Close-on-exec: the solvers must not hold the lock after the orchestrator has gone.
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) { // held, or another user's file
+      if (fd >= 0) ::close(fd);
+      free = false;
+      break;
+    }
+    held.push_back(fd);
+  }
+  // Only the messages' core stays taken: the LBM's other threads may share a core with a run
+  // that is left to the system.
+  for (std::size_t i = free ? 1 : 0; i < held.size(); ++i) ::close(held[i]);
+  if (free && !held.empty()) fd_ = held.front();
+  return free && !held.empty();
 }
 
 std::string openmp_binding_in_environment() {

@@ -28,10 +28,28 @@ Placement plan_placement(const std::vector<int>& cores, bool wanted, bool serial
 // The cores the calling thread may run on.
 std::vector<int> allowed_cpus();
 // `cores`, the least busy over the next `seconds` first (as /proc/stat counts; ties and a system
-// without it keep the order). Two runs started one after the other then take different cores
-// for their messages: on the reference machine two borehole_small runs at once took 12.8 s each
-// with both on the first core, 7.1 s each unpinned.
+// without it keep the order), so that the messages' core is not one another program keeps busy.
 std::vector<int> least_busy_first(std::vector<int> cores, double seconds);
+// The cores of a run that pins its processes: a lock on `dir`/hydrofrac-core-N.lock for the core
+// of its messages, held while the object lives (the system drops it with the process, however
+// that ends).
+class CoreClaim {
+public:
+  CoreClaim() = default;
+  CoreClaim(const CoreClaim&) = delete;
+  CoreClaim& operator=(const CoreClaim&) = delete;
+  ~CoreClaim();
+  // Takes cores.front() if no other run holds any of `cores`. Runs that share cores are better
+  // left to the system: two borehole_small runs started together took 10.7 s each pinned to the
+  // same core, and within minutes 8.9–9.3 s each pinned to a core each against 7.0–7.1 s each
+  // with neither pinned; with this claim (the first pinned, the second not) 8.1–10.4 s against
+  // 8.3–9.3 s with neither, later on a slower machine.
+  bool take(const std::vector<int>& cores, const std::string& dir);
+
+private:
+  int fd_ = -1;
+};
+
 // The first OpenMP binding variable set in the environment, or an empty string.
 std::string openmp_binding_in_environment();
 // Binds the calling thread to `cpus`; throws RunError if the system refuses.

@@ -3,6 +3,7 @@ every fault ending the run with the right exit code and a message naming the sol
 
     test_orchestrator.py ORCHESTRATOR_EXECUTABLE
 """
+import fcntl
 import json
 import os
 import signal
@@ -92,9 +93,15 @@ class Placement(unittest.TestCase):
 
     cores = sorted(os.sched_getaffinity(0))
 
-    def placed(self, coupling="", env=None):
+    def placed(self, coupling="", env=None, held=()):
+        """A run whose core locks are its own (TMPDIR), those of `held` taken by another run."""
         with tempfile.TemporaryDirectory() as d:
-            p, _ = run(write_case(d, coupling=coupling), env=env)
+            locks = [open(os.path.join(d, "hydrofrac-core-%d.lock" % c), "w") for c in held]
+            for f in locks:
+                fcntl.flock(f, fcntl.LOCK_EX)
+            p, _ = run(write_case(d, coupling=coupling), env=dict(env or {}, TMPDIR=d))
+            for f in locks:
+                f.close()
             self.assertEqual(p.returncode, 0, p.stderr)
             return p.stdout, load(d, "dem.json"), load(d, "lbm.json")
 
@@ -125,6 +132,12 @@ class Placement(unittest.TestCase):
         self.check_left_to_the_system(out, dem, lbm,
                                       "the parallel scheme computes both solvers at once")
         self.assertIsNone(lbm["omp_proc_bind"])
+
+    def test_cores_another_run_has_pinned_are_left_to_the_system(self):
+        out, dem, lbm = self.placed(held=self.cores[-1:])
+        self.check_left_to_the_system(out, dem, lbm,
+                                      "another run has pinned its own to these cores")
+        self.assertIsNone(lbm["omp_places"])
 
     def test_a_binding_of_the_users_own_is_left_to_rule(self):
         out, dem, lbm = self.placed(env={"OMP_PLACES": "{%d}" % self.cores[-1]})

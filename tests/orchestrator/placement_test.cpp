@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
 
+using hf::orch::CoreClaim;
 using hf::orch::least_busy_first;
 using hf::orch::Placement;
 using hf::orch::plan_placement;
@@ -48,4 +51,20 @@ TEST(Placement, LeastBusyFirstReordersTheCoresGiven) {
   std::sort(ranked.begin(), ranked.end());
   EXPECT_EQ(ranked, cores); // the same cores (which first depends on the machine's load)
   EXPECT_EQ(least_busy_first({}, 0.0), std::vector<int>{});
+}
+
+TEST(Placement, ARunPinsOnlyWhereNoOtherRunHas) {
+  char dir[] = "/tmp/hf_core_claims_XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  {
+    CoreClaim first, second, third, elsewhere;
+    EXPECT_TRUE(first.take({4, 9}, dir));
+    EXPECT_FALSE(second.take({4, 9}, dir)); // 4 is the first run's
+    EXPECT_TRUE(third.take({9, 5}, dir));   // only the messages' core stays taken
+    EXPECT_FALSE(elsewhere.take({5, 9}, dir));
+    EXPECT_TRUE(elsewhere.take({5, 7}, dir));
+  }
+  CoreClaim later; // the claims above ended with their objects
+  EXPECT_TRUE(later.take({4, 9}, dir));
+  std::filesystem::remove_all(dir);
 }
