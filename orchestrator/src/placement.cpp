@@ -112,9 +112,10 @@ bool CoreClaim::take(const std::vector<int>& cores, const std::string& dir) {
   bool free = true;
   for (const int c : cores) {
     const std::string path = dir + "/hydrofrac-core-" + std::to_string(c) + ".lock";
-    // Close-on-exec: the solvers must not hold the lock after the orchestrator has gone.
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) { // held, or another user's file
+    // Read-only, which flock needs no more than, so that other users' runs may lock the same file;
+    // close-on-exec, so that the solvers do not hold the lock after the orchestrator has gone.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) { // held, or not to be opened
       if (fd >= 0) ::close(fd);
       free = false;
       break;
