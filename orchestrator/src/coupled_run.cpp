@@ -1,5 +1,7 @@
 #include "coupled_run.hpp"
 #include "console.hpp"
+#include "core_claim.hpp"
+#include "core_load.hpp"
 #include "hf/command_line.hpp"
 #include "hf/cp/endpoint.hpp"
 #include "hf/cp/kinematics_filter.hpp"
@@ -54,6 +56,7 @@ public:
   int run();
 
 private:
+  void choose_placement();
   void start();
   void handshake();
   void configure();
@@ -78,6 +81,7 @@ private:
   const CouplingConfig& cfg_;
   RunOptions opt_;
   CoreClaim core_claim_; // the core of the messages, while the run lasts
+  Placement placement_;
   std::unique_ptr<cp::OrchestratorEndpoint> endpoint_;
   std::map<std::string, std::unique_ptr<SolverProcess>> children_;
   std::map<std::string, std::string> derived_;
@@ -218,6 +222,23 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
   }
 }
 
+// placement.hpp: pinned only if nothing rules it out, on the least busy core, if no other run
+// has pinned its own there.
+void CoupledRun::choose_placement() {
+  PlacementRequest request;
+  request.cores = allowed_cpus();
+  request.wanted = cfg_.pin;
+  request.serial = cfg_.scheme == Scheme::Serial;
+  request.launches = !opt_.attach && !opt_.check;
+  request.user_binding = openmp_binding_in_environment();
+  if (plan_placement(request).message_core >= 0) {
+    request.cores = least_busy_first(request.cores, 0.1);
+    const char* tmp = std::getenv("TMPDIR");
+    request.claim_refused = core_claim_.take(request.cores, tmp && *tmp ? tmp : "/tmp");
+  }
+  placement_ = plan_placement(request);
+}
+
 void CoupledRun::start() {
   std::filesystem::create_directories(cfg_.run_dir);
   std::string bind = cfg_.endpoint;
@@ -226,24 +247,9 @@ void CoupledRun::start() {
     // ipc paths are limited to about 100 characters: keep the socket short, in /tmp.
     bind = "ipc:///tmp/hydrofrac-" + std::to_string(::getpid()) + ".sock";
   }
-  auto plan = [&](const std::vector<int>& cores) {
-    return plan_placement(cores, cfg_.pin, cfg_.scheme == Scheme::Serial, opt_.attach,
-                          openmp_binding_in_environment());
-  };
-  Placement place = plan(allowed_cpus());
-  if (!place.messages.empty()) {
-    const std::vector<int> cores = least_busy_first(place.lbm, 0.1);
-    const char* tmp = std::getenv("TMPDIR");
-    place = core_claim_.take(cores, tmp && *tmp ? tmp : "/tmp")
-                ? plan(cores)
-                : Placement{{},
-                            {},
-                            {},
-                            "orchestrator: processes not pinned (another run has "
-                            "pinned its own to these cores)"};
-  }
+  choose_placement();
   // Before the endpoint: the I/O thread its socket starts takes this thread's core.
-  if (!place.messages.empty()) bind_thread(place.messages);
+  if (placement_.message_core >= 0) bind_orchestrator(placement_.message_core);
   endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);
   print_lines(std::cout, "orchestrator: coupling endpoint " + endpoint_->endpoint());
   if (opt_.attach) {
@@ -251,15 +257,16 @@ void CoupledRun::start() {
                                endpoint_->endpoint());
     return;
   }
-  print_lines(std::cout, place.note);
+  if (!placement_.note.empty()) print_lines(std::cout, placement_.note);
   for (const std::string role : kRoles) {
     const bool lbm = role == "lbm";
     std::vector<std::string> cmd = lbm ? cfg_.lbm_command : cfg_.dem_command;
     cmd.push_back("--connect");
     cmd.push_back(endpoint_->endpoint());
     // The DEM inherits this thread's core; the LBM gets its own cores and places.
-    children_[role] = lbm ? std::make_unique<SolverProcess>(role, cmd, place.lbm_env, place.lbm)
-                          : std::make_unique<SolverProcess>(role, cmd);
+    children_[role] =
+        lbm ? std::make_unique<SolverProcess>(role, cmd, placement_.lbm_env, placement_.lbm)
+            : std::make_unique<SolverProcess>(role, cmd);
   }
 }
 
@@ -593,7 +600,7 @@ int CoupledRun::run() {
     write_run_json(cfg_.run_dir + "/run.json", case_.name(), cfg_, sub_, dt_dem_stable_, derived_,
                    timings_, health_,
                    window_ + (status_ == "done" || status_ == "interrupted" ? 1 : 0), steps_[0],
-                   steps_[1], status_);
+                   steps_[1], status_, placement_.note);
   }
   return code;
 }

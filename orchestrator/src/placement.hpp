@@ -11,48 +11,29 @@
 
 namespace hf::orch {
 
+struct PlacementRequest {
+  std::vector<int> cores;    // those the orchestrator may use, the one for the messages first
+  bool wanted = true;        // [coupling] pin
+  bool serial = true;        // the scheme
+  bool launches = true;      // false with --attach or --check: no run of solvers to place
+  std::string user_binding;  // an OpenMP binding variable set in the environment, which rules
+  std::string claim_refused; // why the messages' core could not be claimed (CoreClaim)
+};
+
 struct Placement {
-  std::vector<int> messages;        // the core of the orchestrator and the DEM; empty: not pinned
-  std::vector<int> lbm;             // the LBM's cores, that one first
+  int message_core = -1;            // the orchestrator's and the DEM's core; -1: not pinned
+  std::vector<int> lbm;             // the LBM's cores, that one first, then in their order
   std::vector<std::string> lbm_env; // the LBM's OpenMP places, its first thread on that core
   std::string note;                 // for the log: where they went, or why nothing was pinned
 };
 
-// `cores`: the cores the orchestrator may run on, the one for the messages first; `wanted`:
-// [coupling] pin; `serial`: the scheme; `attach`: the solvers are started elsewhere;
-// `user_binding`: the name of an OpenMP binding variable set in the environment (empty if none),
-// which is left to rule.
-Placement plan_placement(const std::vector<int>& cores, bool wanted, bool serial, bool attach,
-                         const std::string& user_binding);
+Placement plan_placement(const PlacementRequest& r);
 
-// The cores the calling thread may run on.
+// The cores the calling thread may run on (empty if they cannot be read).
 std::vector<int> allowed_cpus();
-// `cores`, the least busy over the next `seconds` first (as /proc/stat counts; ties and a system
-// without it keep the order), so that the messages' core is not one another program keeps busy.
-std::vector<int> least_busy_first(std::vector<int> cores, double seconds);
-// The cores of a run that pins its processes: a lock on `dir`/hydrofrac-core-N.lock for the core
-// of its messages, held while the object lives (the system drops it with the process, however
-// that ends).
-class CoreClaim {
-public:
-  CoreClaim() = default;
-  CoreClaim(const CoreClaim&) = delete;
-  CoreClaim& operator=(const CoreClaim&) = delete;
-  ~CoreClaim();
-  // Takes cores.front() if no other run holds any of `cores`. Runs that share cores are better
-  // left to the system: two borehole_small runs started together took 10.7 s each pinned to the
-  // same core, and within minutes 8.9–9.3 s each pinned to a core each against 7.0–7.1 s each
-  // with neither pinned; with this claim (the first pinned, the second not) 8.1–10.4 s against
-  // 8.3–9.3 s with neither, later on a slower machine.
-  bool take(const std::vector<int>& cores, const std::string& dir);
-
-private:
-  int fd_ = -1;
-};
-
 // The first OpenMP binding variable set in the environment, or an empty string.
 std::string openmp_binding_in_environment();
-// Binds the calling thread to `cpus`; throws RunError if the system refuses.
-void bind_thread(const std::vector<int>& cpus);
+// Binds the calling thread, the orchestrator's, to `core`; throws RunError if the system refuses.
+void bind_orchestrator(int core);
 
 } // namespace hf::orch

@@ -109,12 +109,14 @@ void write_run_json(const std::string& path, const std::string& case_name,
                     const CouplingConfig& cfg, const Subcycling& sub, double dt_dem_stable,
                     const std::map<std::string, std::string>& derived, const Timings& t,
                     const Health& h, std::int64_t windows_done, std::int64_t lbm_steps,
-                    std::int64_t dem_steps, const std::string& status) {
+                    std::int64_t dem_steps, const std::string& status,
+                    const std::string& placement) {
   std::ostringstream o;
   o << "{\n  \"case\": " << json_string(case_name) << ",\n  \"status\": " << json_string(status)
     << ",\n  \"scheme\": " << json_string(cfg.scheme == Scheme::Serial ? "serial" : "parallel")
-    << ",\n  \"windows\": " << sub.windows << ",\n  \"windows_done\": " << windows_done
-    << ",\n  \"lbm_steps\": " << lbm_steps << ",\n  \"dem_steps\": " << dem_steps
+    << ",\n  \"placement\": " << json_string(placement) << ",\n  \"windows\": " << sub.windows
+    << ",\n  \"windows_done\": " << windows_done << ",\n  \"lbm_steps\": " << lbm_steps
+    << ",\n  \"dem_steps\": " << dem_steps
     << ",\n  \"subcycling\": {\"dt_window\": " << json_number(sub.dt_window)
     << ", \"lbm_steps_per_window\": " << sub.lbm_steps
     << ", \"dt_lbm\": " << json_number(sub.dt_lbm)

@@ -30,6 +30,7 @@ void write_run_json(const std::string& path, const std::string& case_name,
                     const CouplingConfig& cfg, const Subcycling& sub, double dt_dem_stable,
                     const std::map<std::string, std::string>& derived, const Timings& t,
                     const Health& h, std::int64_t windows_done, std::int64_t lbm_steps,
-                    std::int64_t dem_steps, const std::string& status);
+                    std::int64_t dem_steps, const std::string& status,
+                    const std::string& placement);
 
 } // namespace hf::orch

@@ -1,7 +1,6 @@
 #include "solver_process.hpp"
 #include "console.hpp"
 #include "hf/errors.hpp"
-#include "placement.hpp"
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -10,6 +9,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <iostream>
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -67,15 +67,12 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
   std::vector<char*> envp;
   for (char** e = environ; *e; ++e) envp.push_back(*e);
   if (!std::getenv("OMP_WAIT_POLICY")) envp.push_back(passive);
-  std::vector<std::string> added = env; // alive until exec
-  for (std::string& e : added) envp.push_back(e.data());
+  for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
   envp.push_back(nullptr);
-  // The child inherits the binding of the thread that forks it: this one takes `cpus` for the
-  // fork and then its own again.
-  const std::vector<int> own = cpus.empty() ? std::vector<int>{} : allowed_cpus();
-  if (!cpus.empty()) bind_thread(cpus);
+  cpu_set_t cores;
+  CPU_ZERO(&cores);
+  for (const int c : cpus) CPU_SET(c, &cores);
   pid_ = ::fork();
-  if (pid_ != 0 && !cpus.empty()) bind_thread(own);
   if (pid_ < 0) throw RunError("cannot fork the " + role_ + " solver");
   if (pid_ == 0) {
     // The orchestrator handles Ctrl-C and tells its solvers to finish: keep the terminal's SIGINT
@@ -86,19 +83,28 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
     ::dup2(out[1], STDOUT_FILENO);
     ::dup2(err[1], STDERR_FILENO);
     ::close(out[0]), ::close(out[1]), ::close(err[0]), ::close(err[1]), ::close(exec_fail[0]);
-    ::execvpe(argv[0], argv.data(), envp.data());
-    const int e = errno;
-    (void)!::write(exec_fail[1], &e, sizeof e);
+    // What failed and why, for the parent: 0 the binding to `cpus` (a plain system call), 1 exec.
+    int failure[2] = {0, 0};
+    if (cpus.empty() || ::sched_setaffinity(0, sizeof cores, &cores) == 0) {
+      ::execvpe(argv[0], argv.data(), envp.data());
+      failure[0] = 1;
+    }
+    failure[1] = errno;
+    (void)!::write(exec_fail[1], failure, sizeof failure);
     ::_exit(127);
   }
   ::close(out[1]), ::close(err[1]), ::close(exec_fail[1]);
-  int e = 0;
-  if (::read(exec_fail[0], &e, sizeof e) == sizeof e) {
+  int failure[2] = {0, 0};
+  if (::read(exec_fail[0], failure, sizeof failure) == sizeof failure) {
     ::close(exec_fail[0]), ::close(out[0]), ::close(err[0]);
     ::waitpid(pid_, &status_, 0);
     ended_ = true;
+    if (failure[0] == 0)
+      throw RunError("cannot bind the " + role_ +
+                     " solver to its cores: " + std::strerror(failure[1]) +
+                     "; [coupling] pin = false leaves the processes to the system");
     throw UsageError("cannot start the " + role_ + " solver '" + command[0] +
-                     "': " + std::strerror(e));
+                     "': " + std::strerror(failure[1]));
   }
   ::close(exec_fail[0]);
   forwarders_.emplace_back(forward, out[0], "[" + role_ + "] ", std::ref(std::cout));

@@ -11,7 +11,8 @@ namespace hf::orch {
 class SolverProcess {
 public:
   // Starts `command` (argv) for `role`, with `env` ("NAME=value") added to the environment and,
-  // unless `cpus` is empty, on those cores. Throws UsageError if it cannot be started.
+  // unless `cpus` is empty, on those cores. Throws UsageError if it cannot be started, RunError
+  // if it cannot be bound to `cpus` or forked.
   SolverProcess(std::string role, const std::vector<std::string>& command,
                 const std::vector<std::string>& env = {}, const std::vector<int>& cpus = {});
   ~SolverProcess();

@@ -20,6 +20,19 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import hfcp  # noqa: E402
 
 
+def parent_thread_cpus():
+    """The cores each thread of the process that started this one may use, as the kernel lists
+    them ("0", "0-1"), one entry per distinct list."""
+    lists = set()
+    tasks = "/proc/%d/task" % os.getppid()
+    for t in os.listdir(tasks):
+        with open(os.path.join(tasks, t, "status")) as f:
+            for line in f:
+                if line.startswith("Cpus_allowed_list:"):
+                    lists.add(line.split()[1])
+    return sorted(lists)
+
+
 class Scripted(hfcp.Participant):
     def __init__(self, args):
         self.role, self.args = args.role, args
@@ -70,7 +83,8 @@ class Scripted(hfcp.Participant):
                 json.dump({"steps": self.steps, "windows": self.windows, "dt": self.dt,
                            "reason": reason, "cpus": sorted(os.sched_getaffinity(0)),
                            "omp_places": os.environ.get("OMP_PLACES"),
-                           "omp_proc_bind": os.environ.get("OMP_PROC_BIND")}, f)
+                           "omp_proc_bind": os.environ.get("OMP_PROC_BIND"),
+                           "orchestrator_threads_cpus": parent_thread_cpus()}, f)
 
 
 def main():

@@ -116,6 +116,31 @@ class Placement(unittest.TestCase):
         self.assertEqual(lbm["omp_proc_bind"], "close")
         self.assertIsNone(dem["omp_places"])
         self.assertIn("the LBM's first thread on core %d" % shared, out)
+        # Every thread of the orchestrator, its ZeroMQ I/O thread among them, on that core too.
+        self.assertEqual(dem["orchestrator_threads_cpus"], [str(shared)])
+
+    def test_the_claim_on_the_core_lasts_the_whole_run(self):
+        with tempfile.TemporaryDirectory() as d:
+            first_dir, second_dir = os.path.join(d, "first"), os.path.join(d, "second")
+            os.mkdir(first_dir)
+            os.mkdir(second_dir)
+            env = {k: v for k, v in os.environ.items() if k not in BINDING}
+            env["TMPDIR"] = d
+            # About 2.5 s of windows; the second run starts when the first is well into them.
+            first = subprocess.Popen([ORCHESTRATOR, write_case(first_dir, dem="--sleep 0.05")],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     env=env)
+            time.sleep(1.5)
+            self.assertIsNone(first.poll())
+            second, _ = run(write_case(second_dir), env={"TMPDIR": d})
+            out, err = first.communicate(timeout=60)
+            self.assertEqual(first.returncode, 0, err)
+            self.assertEqual(second.returncode, 0, second.stderr)
+            self.assertIn("the LBM's first thread on core", out)
+            self.assertIn("processes not pinned (another run has pinned its own to these cores)",
+                          second.stdout)
+            self.assertIn("another run has pinned",
+                          load(second_dir, "run", "run.json")["placement"])
 
     def check_left_to_the_system(self, out, dem, lbm, why):
         self.assertEqual(dem["cpus"], self.cores)

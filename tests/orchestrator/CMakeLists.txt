@@ -1,1 +1,2 @@
-hf_add_gtest(orchestrator_tests placement_test.cpp LIBS hf_orchestrator)
+hf_add_gtest(orchestrator_tests placement_test.cpp core_claim_test.cpp core_load_test.cpp
+             LIBS hf_orchestrator)
