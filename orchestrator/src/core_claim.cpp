@@ -9,6 +9,26 @@
 
 namespace hf::orch {
 
+namespace {
+// The lock file at `path`, created if missing. For writing where it may be (flock on NFS is a
+// POSIX lock, which needs it), else read-only, which a local flock needs no more than: another
+// user's file in a sticky /tmp may then be opened, though not written or created over.
+int open_lock(const std::string& path) {
+  for (const int mode : {O_RDWR, O_RDONLY}) {
+    int fd = ::open(path.c_str(), mode | O_CLOEXEC);
+    if (fd < 0 && errno == ENOENT) {
+      fd = ::open(path.c_str(), mode | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+      if (fd >= 0)
+        ::fchmod(fd, 0644); // whatever the umask: other users lock it too
+      else if (errno == EEXIST)
+        fd = ::open(path.c_str(), mode | O_CLOEXEC); // another run created it meanwhile
+    }
+    if (fd >= 0 || errno != EACCES) return fd;
+  }
+  return -1;
+}
+} // namespace
+
 CoreClaim::~CoreClaim() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -24,20 +44,14 @@ std::string CoreClaim::take(const std::vector<int>& cores, const std::string& di
   std::string refused;
   for (const int c : order) {
     const std::string path = dir + "/hydrofrac-core-" + std::to_string(c) + ".lock";
-    // Read-only, which flock needs no more than, and created only if missing: in a sticky /tmp
-    // another user's file may be opened, not created over. Close-on-exec, so that the solvers do
-    // not hold the lock once the orchestrator has gone.
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0 && errno == ENOENT) {
-      fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0644);
-      if (fd >= 0) ::fchmod(fd, 0644); // whatever the umask: other users lock it too
-    }
+    const int fd = open_lock(path);
     if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
       held.emplace_back(c, fd);
       continue;
     }
-    refused = fd >= 0 && errno == EWOULDBLOCK ? "another run has pinned its own to these cores"
-                                              : "cannot lock " + path + ": " + std::strerror(errno);
+    const int error = errno; // of the open or of the lock, whichever failed
+    refused = error == EWOULDBLOCK ? "another run has pinned its own to these cores"
+                                   : "cannot lock " + path + ": " + std::strerror(error);
     if (fd >= 0) ::close(fd);
     break;
   }

@@ -222,8 +222,8 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
   }
 }
 
-// placement.hpp: pinned only if nothing rules it out, on the least busy core, if no other run
-// has pinned its own there.
+// placement.hpp: pinned only if nothing rules it out, the messages on the least busy core, and
+// only if no other run has pinned its own to any of these cores.
 void CoupledRun::choose_placement() {
   PlacementRequest request;
   request.cores = allowed_cpus();

@@ -74,9 +74,11 @@ void bind_orchestrator(int core) {
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(core, &set);
-  if (sched_setaffinity(0, sizeof set, &set) != 0)
+  if (sched_setaffinity(0, sizeof set, &set) != 0) {
+    const int error = errno;
     throw RunError("cannot bind the orchestrator to core " + std::to_string(core) + ": " +
-                   std::strerror(errno) + "; [coupling] pin = false leaves it to the system");
+                   std::strerror(error) + "; [coupling] pin = false leaves it to the system");
+  }
 }
 
 } // namespace hf::orch

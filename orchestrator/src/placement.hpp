@@ -15,7 +15,7 @@ struct PlacementRequest {
   std::vector<int> cores;    // those the orchestrator may use, the one for the messages first
   bool wanted = true;        // [coupling] pin
   bool serial = true;        // the scheme
-  bool launches = true;      // false with --attach or --check: no run of solvers to place
+  bool launches = true;      // false with --attach (started elsewhere) or --check (no windows)
   std::string user_binding;  // an OpenMP binding variable set in the environment, which rules
   std::string claim_refused; // why the messages' core could not be claimed (CoreClaim)
 };

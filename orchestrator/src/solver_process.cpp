@@ -51,9 +51,16 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
                              const std::vector<std::string>& env, const std::vector<int>& cpus)
     : role_(std::move(role)) {
   if (command.empty()) throw UsageError("no command given for the " + role_ + " solver");
-  int out[2], err[2], exec_fail[2];
-  if (::pipe(out) || ::pipe(err) || ::pipe2(exec_fail, O_CLOEXEC))
+  int out[2] = {-1, -1}, err[2] = {-1, -1}, exec_fail[2] = {-1, -1};
+  auto close_pipes = [&] {
+    for (int* p : {out, err, exec_fail})
+      for (int i = 0; i < 2; ++i)
+        if (p[i] >= 0) ::close(p[i]);
+  };
+  if (::pipe(out) || ::pipe(err) || ::pipe2(exec_fail, O_CLOEXEC)) {
+    close_pipes();
     throw RunError("cannot create pipes for the " + role_ + " solver");
+  }
   const pid_t parent = ::getpid();
   // Everything the child needs is built before fork: between fork and exec only async-signal-safe
   // calls are allowed (the orchestrator has threads).
@@ -73,7 +80,10 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
   CPU_ZERO(&cores);
   for (const int c : cpus) CPU_SET(c, &cores);
   pid_ = ::fork();
-  if (pid_ < 0) throw RunError("cannot fork the " + role_ + " solver");
+  if (pid_ < 0) {
+    close_pipes();
+    throw RunError("cannot fork the " + role_ + " solver");
+  }
   if (pid_ == 0) {
     // The orchestrator handles Ctrl-C and tells its solvers to finish: keep the terminal's SIGINT
     // away from them, and end them if the orchestrator dies.

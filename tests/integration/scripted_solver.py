@@ -26,10 +26,13 @@ def parent_thread_cpus():
     lists = set()
     tasks = "/proc/%d/task" % os.getppid()
     for t in os.listdir(tasks):
-        with open(os.path.join(tasks, t, "status")) as f:
-            for line in f:
-                if line.startswith("Cpus_allowed_list:"):
-                    lists.add(line.split()[1])
+        try:
+            with open(os.path.join(tasks, t, "status")) as f:
+                for line in f:
+                    if line.startswith("Cpus_allowed_list:"):
+                        lists.add(line.split()[1])
+        except (FileNotFoundError, ProcessLookupError):
+            pass  # a thread that ended meanwhile (the other solver's output forwarders)
     return sorted(lists)
 
 

@@ -35,7 +35,7 @@ def load(*parts):
         return json.load(f)
 
 
-BINDING = ("OMP_PLACES", "OMP_PROC_BIND", "GOMP_CPU_AFFINITY")
+BINDING = ("OMP_PLACES", "OMP_PROC_BIND", "GOMP_CPU_AFFINITY", "KMP_AFFINITY")
 
 
 def run(case, *extra, timeout=60, env=None):
@@ -130,10 +130,14 @@ class Placement(unittest.TestCase):
             first = subprocess.Popen([ORCHESTRATOR, write_case(first_dir, dem="--sleep 0.05")],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      env=env)
-            time.sleep(1.5)
-            self.assertIsNone(first.poll())
-            second, _ = run(write_case(second_dir), env={"TMPDIR": d})
-            out, err = first.communicate(timeout=60)
+            try:
+                time.sleep(1.5)
+                self.assertIsNone(first.poll())
+                second, _ = run(write_case(second_dir), env={"TMPDIR": d})
+                out, err = first.communicate(timeout=60)
+            finally:
+                first.kill()  # nothing left running when the test fails
+                first.wait()
             self.assertEqual(first.returncode, 0, err)
             self.assertEqual(second.returncode, 0, second.stderr)
             self.assertIn("the LBM's first thread on core", out)
