@@ -263,10 +263,18 @@ void CoupledRun::start() {
     std::vector<std::string> cmd = lbm ? cfg_.lbm_command : cfg_.dem_command;
     cmd.push_back("--connect");
     cmd.push_back(endpoint_->endpoint());
+    std::vector<std::string> env = lbm ? placement_.lbm_env : std::vector<std::string>{};
+    // Each solver waits while the other computes: OpenMP workers that spin between parallel
+    // regions would take the cores the other solver needs (borehole_paper with closed pores, two
+    // LBM threads, unpinned: 68.6 s spinning, 54.8 s passive). Pinned, the LBM's other threads
+    // have cores of their own, and OpenMP's default wait (a spin, then sleep) keeps them ready
+    // between a step's two parallel regions: borehole_small's LBM compute 2.82-3.12 s against
+    // 3.41-3.55 s passive (four runs each, in turn). The user's own setting wins.
+    if (!std::getenv("OMP_WAIT_POLICY") && !(lbm && placement_.message_core >= 0))
+      env.push_back("OMP_WAIT_POLICY=passive");
     // The DEM inherits this thread's core; the LBM gets its own cores and places.
     children_[role] =
-        lbm ? std::make_unique<SolverProcess>(role, cmd, placement_.lbm_env, placement_.lbm)
-            : std::make_unique<SolverProcess>(role, cmd);
+        std::make_unique<SolverProcess>(role, cmd, env, lbm ? placement_.lbm : std::vector<int>{});
   }
 }
 

@@ -67,13 +67,8 @@ SolverProcess::SolverProcess(std::string role, const std::vector<std::string>& c
   std::vector<char*> argv;
   for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  // Each solver waits while the other computes: OpenMP workers that spin between parallel
-  // regions would take the cores the other solver needs (borehole_paper with closed pores, two
-  // LBM threads: 68.6 s spinning, 54.8 s passive). The user's own setting wins.
-  static char passive[] = "OMP_WAIT_POLICY=passive";
   std::vector<char*> envp;
   for (char** e = environ; *e; ++e) envp.push_back(*e);
-  if (!std::getenv("OMP_WAIT_POLICY")) envp.push_back(passive);
   for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
   envp.push_back(nullptr);
   cpu_set_t cores;

@@ -87,6 +87,7 @@ class Scripted(hfcp.Participant):
                            "reason": reason, "cpus": sorted(os.sched_getaffinity(0)),
                            "omp_places": os.environ.get("OMP_PLACES"),
                            "omp_proc_bind": os.environ.get("OMP_PROC_BIND"),
+                           "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY"),
                            "orchestrator_threads_cpus": parent_thread_cpus()}, f)
 
 

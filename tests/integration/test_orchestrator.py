@@ -35,7 +35,7 @@ def load(*parts):
         return json.load(f)
 
 
-BINDING = ("OMP_PLACES", "OMP_PROC_BIND", "GOMP_CPU_AFFINITY", "KMP_AFFINITY")
+BINDING = ("OMP_PLACES", "OMP_PROC_BIND", "GOMP_CPU_AFFINITY", "KMP_AFFINITY", "OMP_WAIT_POLICY")
 
 
 def run(case, *extra, timeout=60, env=None):
@@ -118,6 +118,9 @@ class Placement(unittest.TestCase):
         self.assertIn("the LBM's first thread on core %d" % shared, out)
         # Every thread of the orchestrator, its ZeroMQ I/O thread among them, on that core too.
         self.assertEqual(dem["orchestrator_threads_cpus"], [str(shared)])
+        # The LBM's other threads on cores of their own keep OpenMP's default wait.
+        self.assertIsNone(lbm["omp_wait_policy"])
+        self.assertEqual(dem["omp_wait_policy"], "passive")
 
     def test_the_claim_on_the_core_lasts_the_whole_run(self):
         with tempfile.TemporaryDirectory() as d:
@@ -150,6 +153,12 @@ class Placement(unittest.TestCase):
         self.assertEqual(dem["cpus"], self.cores)
         self.assertEqual(lbm["cpus"], self.cores)
         self.assertIn("processes not pinned (%s)" % why, out)
+        self.assertEqual((dem["omp_wait_policy"], lbm["omp_wait_policy"]), ("passive", "passive"))
+
+    def test_a_wait_policy_of_the_users_own_is_left_to_rule(self):
+        _, dem, lbm = self.placed(env={"OMP_WAIT_POLICY": "active"})
+        self.assertEqual((dem["omp_wait_policy"], lbm["omp_wait_policy"]), ("active", "active"))
+        self.assertEqual(len(dem["cpus"]), 1)  # and still pinned
 
     def test_pin_false_leaves_the_processes_alone(self):
         out, dem, lbm = self.placed(coupling="pin = false")
