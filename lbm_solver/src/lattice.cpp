@@ -318,15 +318,15 @@ void Lattice<T>::node_moments(std::size_t node, double& rho, double& ux, double&
 }
 
 template <typename T>
-void Lattice<T>::node_moments(const T* const* f, std::size_t node, double& rho, double& ux,
+void Lattice<T>::node_moments(const T* const* fa, std::size_t node, double& rho, double& ux,
                               double& uy) const {
   using namespace d2q9;
   double r = 0.0, jx = 0.0, jy = 0.0;
   for (int a = 0; a < q; ++a) {
-    const double fa = f[a][node];
-    r += fa;
-    jx += ex[a] * fa;
-    jy += ey[a] * fa;
+    const double value = fa[a][node];
+    r += value;
+    jx += ex[a] * value;
+    jy += ey[a] * value;
   }
   // Post-collision momentum carries the whole force; the fluid velocity carries half of it.
   rho = r;

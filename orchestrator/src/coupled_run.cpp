@@ -231,6 +231,7 @@ void CoupledRun::choose_placement() {
   request.serial = cfg_.scheme == Scheme::Serial;
   request.launches = !opt_.attach && !opt_.check;
   request.user_binding = openmp_binding_in_environment();
+  request.user_wait_policy = std::getenv("OMP_WAIT_POLICY") != nullptr;
   if (plan_placement(request).message_core >= 0) {
     request.cores = least_busy_first(request.cores, 0.1);
     const char* tmp = std::getenv("TMPDIR");
@@ -263,18 +264,10 @@ void CoupledRun::start() {
     std::vector<std::string> cmd = lbm ? cfg_.lbm_command : cfg_.dem_command;
     cmd.push_back("--connect");
     cmd.push_back(endpoint_->endpoint());
-    std::vector<std::string> env = lbm ? placement_.lbm_env : std::vector<std::string>{};
-    // Each solver waits while the other computes: OpenMP workers that spin between parallel
-    // regions would take the cores the other solver needs (borehole_paper with closed pores, two
-    // LBM threads, unpinned: 68.6 s spinning, 54.8 s passive). Pinned, the LBM's other threads
-    // have cores of their own, and OpenMP's default wait (a spin, then sleep) keeps them ready
-    // between a step's two parallel regions: borehole_small's LBM compute 2.82-3.12 s against
-    // 3.41-3.55 s passive (four runs each, in turn). The user's own setting wins.
-    if (!std::getenv("OMP_WAIT_POLICY") && !(lbm && placement_.message_core >= 0))
-      env.push_back("OMP_WAIT_POLICY=passive");
     // The DEM inherits this thread's core; the LBM gets its own cores and places.
     children_[role] =
-        std::make_unique<SolverProcess>(role, cmd, env, lbm ? placement_.lbm : std::vector<int>{});
+        std::make_unique<SolverProcess>(role, cmd, lbm ? placement_.lbm_env : placement_.dem_env,
+                                        lbm ? placement_.lbm : std::vector<int>{});
   }
 }
 

@@ -17,13 +17,15 @@ struct PlacementRequest {
   bool serial = true;        // the scheme
   bool launches = true;      // false with --attach (started elsewhere) or --check (no windows)
   std::string user_binding;  // an OpenMP binding variable set in the environment, which rules
-  std::string claim_refused; // why the messages' core could not be claimed (CoreClaim)
+  bool user_wait_policy = false; // OMP_WAIT_POLICY set in the environment, which rules
+  std::string claim_refused;     // why the messages' core could not be claimed (CoreClaim)
 };
 
 struct Placement {
   int message_core = -1;            // the orchestrator's and the DEM's core; -1: not pinned
   std::vector<int> lbm;             // the LBM's cores, that one first, then in their order
-  std::vector<std::string> lbm_env; // the LBM's OpenMP places, its first thread on that core
+  std::vector<std::string> dem_env; // what each solver's environment gains ("NAME=value"): the
+  std::vector<std::string> lbm_env; // wait policy, and a pinned LBM's places
   std::string note;                 // for the log: where they went, or why nothing was pinned
 };
 

@@ -20,6 +20,7 @@ TEST(Placement, SerialSharesTheFirstCoreGivenAndGivesTheLbmEveryCore) {
   EXPECT_EQ(p.message_core, 7);
   EXPECT_EQ(p.lbm, std::vector<int>({7, 2, 5})); // the others in their order
   EXPECT_EQ(p.lbm_env, std::vector<std::string>({"OMP_PLACES={7},{2},{5}", "OMP_PROC_BIND=close"}));
+  EXPECT_EQ(p.dem_env, std::vector<std::string>({"OMP_WAIT_POLICY=passive"}));
   EXPECT_NE(p.note.find("first thread on core 7, the LBM's other threads on cores 2 and 5"),
             std::string::npos)
       << p.note;
@@ -44,7 +45,9 @@ TEST(Placement, NothingIsPinnedAndTheNoteSaysWhy) {
        "another run has pinned its own to these cores"}};
   for (const auto& [r, why] : cases) {
     const Placement p = plan_placement(r);
-    EXPECT_TRUE(p.message_core < 0 && p.lbm.empty() && p.lbm_env.empty()) << why;
+    EXPECT_TRUE(p.message_core < 0 && p.lbm.empty()) << why;
+    EXPECT_EQ(p.lbm_env, std::vector<std::string>({"OMP_WAIT_POLICY=passive"})) << why;
+    EXPECT_EQ(p.dem_env, p.lbm_env) << why;
     EXPECT_EQ(p.note, "orchestrator: processes not pinned (" + why + ")");
   }
 }
@@ -53,5 +56,16 @@ TEST(Placement, RunsThatLaunchNoSolversAreNotPlaced) { // --attach and --check
   PlacementRequest r = request({0, 1});
   r.launches = false;
   const Placement p = plan_placement(r);
-  EXPECT_TRUE(p.message_core < 0 && p.lbm.empty() && p.lbm_env.empty() && p.note.empty());
+  EXPECT_TRUE(p.message_core < 0 && p.lbm.empty() && p.note.empty());
+}
+
+TEST(Placement, AWaitPolicyOfTheUsersOwnRules) {
+  PlacementRequest r = request({0, 1});
+  r.user_wait_policy = true;
+  const Placement pinned = plan_placement(r);
+  EXPECT_TRUE(pinned.dem_env.empty());
+  EXPECT_EQ(pinned.lbm_env.size(), 2u); // the places alone
+  r.wanted = false;
+  const Placement left = plan_placement(r);
+  EXPECT_TRUE(left.dem_env.empty() && left.lbm_env.empty());
 }
