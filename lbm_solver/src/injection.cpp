@@ -41,36 +41,31 @@ template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
   ramp_step0_ = step_;
 }
 
-template <typename T> double Lattice<T>::region_pressure() const {
+template <typename T> typename Lattice<T>::RegionMass Lattice<T>::region_mass() const {
   using namespace d2q9;
   const T* fa[q];
   for (int a = 0; a < q; ++a) fa[a] = f(a);
-  double sum = 0.0;
-  std::int64_t count = 0;
+  RegionMass r;
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
       continue;
-    double rho = 0.0; // in node_moments' order
+    double rho = 0.0;
     for (int a = 0; a < q; ++a) rho += fa[a][static_cast<std::size_t>(node)];
-    sum += rho;
-    ++count;
+    r.mass += rho;
+    ++r.nodes;
   }
-  return count > 0 ? d2q9::cs2 * sum / double(count) : d2q9::cs2 * params_.rho0;
+  return r;
+}
+
+template <typename T> double Lattice<T>::region_pressure() const {
+  const RegionMass r = region_mass();
+  return r.nodes > 0 ? d2q9::cs2 * r.mass / double(r.nodes) : d2q9::cs2 * params_.rho0;
 }
 
 template <typename T> void Lattice<T>::inject() {
   using namespace d2q9;
   if (injection_.mode == InjectionMode::None) return;
-  T* fa[q];
-  for (int a = 0; a < q; ++a) fa[a] = f(a);
-  double mass = 0.0;
-  std::int64_t count = 0;
-  for (const std::int32_t node : region_) {
-    if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
-      continue;
-    for (int a = 0; a < q; ++a) mass += fa[a][static_cast<std::size_t>(node)];
-    ++count;
-  }
+  const auto [mass, count] = region_mass();
   if (count == 0 || mass <= 0.0) return;
   // beta = Delta p / (c_s^2 rho), one value for the whole region.
   double added;
@@ -92,6 +87,8 @@ template <typename T> void Lattice<T>::inject() {
     throw RunError(msg.str());
   }
   const T scale = T(1.0 + added / mass);
+  T* fa[q];
+  for (int a = 0; a < q; ++a) fa[a] = f(a);
   for (const std::int32_t node : region_) {
     if (kind_[static_cast<std::size_t>(node)] != static_cast<std::uint8_t>(NodeKind::Fluid))
       continue;
@@ -105,6 +102,8 @@ template void Lattice<float>::set_injection(const Injection&);
 template void Lattice<double>::set_injection(const Injection&);
 template double Lattice<float>::region_pressure() const;
 template double Lattice<double>::region_pressure() const;
+template Lattice<float>::RegionMass Lattice<float>::region_mass() const;
+template Lattice<double>::RegionMass Lattice<double>::region_mass() const;
 template void Lattice<float>::inject();
 template void Lattice<double>::inject();
 

@@ -239,6 +239,13 @@ private:
     dr_sum_[k] += s.dr;
   }
   void inject();                // injection.cpp
+  // The injection region's fluid nodes: their count and total density, each node's summed
+  // first in node_moments' order (injection.cpp).
+  struct RegionMass {
+    double mass = 0.0;
+    std::int64_t nodes = 0;
+  };
+  RegionMass region_mass() const;
   bool last_step_sound() const; // no bad node and no Mach past the limit (health.cpp)
   void check_health();          // health.cpp
   [[noreturn]] void report_instability(const char* what, std::size_t node) const; // health.cpp
