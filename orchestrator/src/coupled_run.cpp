@@ -64,6 +64,8 @@ private:
   void run_windows();
   void window_serial(std::int64_t k);
   void window_parallel(std::int64_t k);
+  void send_lbm_step(std::int64_t k, double t);
+  void send_dem_step(std::int64_t k, double t, std::int64_t forces_window);
   void output(std::int64_t windows_done);
   void finish(const std::string& reason);
   void abort(const std::string& reason);
@@ -383,25 +385,35 @@ double CoupledRun::window_time(std::int64_t windows_done) const {
   return double(windows_done) * sub_.dt_window;
 }
 
-void CoupledRun::window_serial(std::int64_t k) {
-  const double t = window_time(k);
-  auto t0 = Clock::now();
+// The LBM's STEP of window k: the kinematics it is sent (all, or those that moved).
+void CoupledRun::send_lbm_step(std::int64_t k, double t) {
   const cp::Kinematics& sent = to_lbm_.select(kinematics_);
   Message step = cp::to_message(sent, MessageType::Step, k);
   step.set("t", t);
   health_.particles_to_lbm = std::int64_t(sent.size());
   health_.bytes_to_lbm = std::int64_t(step.array_bytes());
   send("lbm", std::move(step));
+}
+
+// The DEM's STEP of window k with the forces of window forces_window (-1: none yet).
+void CoupledRun::send_dem_step(std::int64_t k, double t, std::int64_t forces_window) {
+  Message step = cp::to_message(forces_, MessageType::Step, k);
+  step.set("t", t);
+  if (move_limit_ > 0) step.set("send_moved", move_limit_);
+  if (forces_window >= 0) step.set("forces_window", forces_window);
+  send("dem", std::move(step));
+}
+
+void CoupledRun::window_serial(std::int64_t k) {
+  const double t = window_time(k);
+  auto t0 = Clock::now();
+  send_lbm_step(k, t);
   Message lr = expect("lbm", MessageType::Result, cfg_.step_deadline_s);
   const double ex_l = seconds_since(t0);
   accept_result("lbm", lr, k);
 
   t0 = Clock::now();
-  Message dstep = cp::to_message(forces_, MessageType::Step, k);
-  dstep.set("t", t);
-  if (move_limit_ > 0) dstep.set("send_moved", move_limit_);
-  dstep.set("forces_window", k);
-  send("dem", std::move(dstep));
+  send_dem_step(k, t, k);
   Message dr = expect("dem", MessageType::Result, cfg_.step_deadline_s);
   const double ex_d = seconds_since(t0);
   accept_result("dem", dr, k);
@@ -411,18 +423,9 @@ void CoupledRun::window_serial(std::int64_t k) {
 void CoupledRun::window_parallel(std::int64_t k) {
   const double t = window_time(k);
   const auto t0 = Clock::now();
-  const cp::Kinematics& sent = to_lbm_.select(kinematics_);
-  Message step = cp::to_message(sent, MessageType::Step, k);
-  step.set("t", t);
-  health_.particles_to_lbm = std::int64_t(sent.size());
-  health_.bytes_to_lbm = std::int64_t(step.array_bytes());
-  send("lbm", std::move(step));
+  send_lbm_step(k, t);
   // The DEM advances with the forces of the previous window (none before the first).
-  Message dstep = cp::to_message(forces_, MessageType::Step, k);
-  dstep.set("t", t);
-  if (move_limit_ > 0) dstep.set("send_moved", move_limit_);
-  if (k > 0) dstep.set("forces_window", k - 1);
-  send("dem", std::move(dstep));
+  send_dem_step(k, t, k - 1);
   double ex[2] = {0, 0};
   Message results[2];
   // Whichever answers first; its arrival time is its exchange time.
