@@ -56,9 +56,10 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double dt = sys.time_step();
   const std::int64_t steps = std::int64_t(std::ceil(dc.end_time / dt - 1e-9));
   std::cout << "dem: " << steps << " steps to t = " << dc.end_time << "\n";
-  if (check_only) return 0;
+  // [output] is read before --check returns, so that a check refuses what the run would.
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : dc.end_time / 10;
+  if (check_only) return 0;
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / dt));
   DemOutput out(run_folder(c, "_dem"), c.text());
   apply_external(sys, dc.gravity, {}, {}, {});

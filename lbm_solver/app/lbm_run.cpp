@@ -25,12 +25,12 @@ std::vector<double> disc_forces(const Lattice<T>& lat, const UnitConverter& u) {
   return out;
 }
 
-template <typename T> int run_standalone_typed(const CaseFile& c, const LbmCase& lc) {
+// interval: model time between outputs.
+template <typename T>
+int run_standalone_typed(const CaseFile& c, const LbmCase& lc, double interval) {
   const UnitConverter& u = *lc.units;
   const std::int64_t steps = std::int64_t(std::ceil(lc.end_time / u.dt() - 1e-9));
   auto lat = build_lattice<T>(lc);
-  const double interval_in = c.section("output", output_schema()).real("interval");
-  const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / u.dt()));
   const std::string dir = run_folder(c, "_lbm");
   LbmOutput out(dir, c.text(), lc);
@@ -285,9 +285,12 @@ int run_standalone(const CaseFile& c, bool check_only) {
     throw UsageError(c.name() + ": [lbm] end_time must be positive for a standalone run");
   std::cout << "lbm: " << std::int64_t(std::ceil(lc.end_time / lc.units->dt() - 1e-9))
             << " steps to t = " << lc.end_time << "\n";
+  // [output] is read before --check returns, so that a check refuses what the run would.
+  const double interval_in = c.section("output", output_schema()).real("interval");
+  const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;
   if (check_only) return 0;
-  return lc.single_precision ? run_standalone_typed<float>(c, lc)
-                             : run_standalone_typed<double>(c, lc);
+  return lc.single_precision ? run_standalone_typed<float>(c, lc, interval)
+                             : run_standalone_typed<double>(c, lc, interval);
 }
 
 std::unique_ptr<cp::Participant> make_participant() {

@@ -63,6 +63,9 @@ class LbmSolver(unittest.TestCase):
             self.assertEqual(p.returncode, 2)
             self.assertRegex(p.stderr, r"bad\.toml:\d+: \[lbm\.disc\] x puts the disc .* outside the domain")
 
+    def test_check_refuses_a_bad_output_section_as_the_run_does(self):
+        check_refuses_bad_output(self, "lbm_solver", case("poiseuille", "case.toml"))
+
     def test_check_prints_the_derived_quantities_and_runs_nothing(self):
         with tempfile.TemporaryDirectory() as d:
             p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--check", "--set", "output.folder=" + d])
@@ -138,7 +141,26 @@ class LbmSolver(unittest.TestCase):
             self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
 
 
+def check_refuses_bad_output(test, solver, case_file):
+    """--check refuses an out-of-range [output] value and an unknown [output] key, with exit code 2
+    and the key named, as the run itself does."""
+    for args in (["--check"], []):
+        p = run([exe(solver), case_file, *args, "--set", "output.interval=-1"])
+        test.assertEqual(p.returncode, 2, (args, p.stderr))
+        test.assertIn("--set output.interval=-1: [output] interval = -1 is out of range", p.stderr)
+    text = read(case_file)
+    test.assertIn("[output]", text)
+    with tempfile.TemporaryDirectory() as d:
+        bad = write(d, "bad.toml", text.replace("[output]", "[output]\nevery = 3"))
+        p = run([exe(solver), bad, "--check"])
+        test.assertEqual(p.returncode, 2, p.stderr)
+        test.assertRegex(p.stderr, r"bad\.toml:\d+: \[output\] every unknown key")
+
+
 class DemSolver(unittest.TestCase):
+    def test_check_refuses_a_bad_output_section_as_the_run_does(self):
+        check_refuses_bad_output(self, "dem_solver", case("two_discs", "case.toml"))
+
     def test_step_above_the_critical_one_is_refused_with_both_numbers(self):
         p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--set", "dem.time_step=0.1"])
         self.assertEqual(p.returncode, 2)
