@@ -1,6 +1,7 @@
 #include "hf/case_file.hpp"
 #include "hf/errors.hpp"
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -275,6 +276,9 @@ void Section::print(std::ostream& out) const {
 }
 
 CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
+  // A folder opens as an empty stream, which would read as a case with every key missing.
+  if (std::filesystem::is_directory(path))
+    throw UsageError(path + ": is a folder, not a case file");
   std::ifstream in(path);
   if (!in) throw UsageError(path + ": cannot open the case file");
   std::stringstream buf;

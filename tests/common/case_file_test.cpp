@@ -103,3 +103,18 @@ TEST(CaseFile, OverridesApplyAndAreNamedInErrors) {
   EXPECT_NE(error_of("[lbm]\nnx = 64\n", {"lbm.tau"}).find("expected section.key=value"),
             std::string::npos);
 }
+
+TEST(CaseFile, FolderOrMissingFileRefused) {
+  auto load_error = [](const std::string& path) {
+    try {
+      CaseFile::load(path, {});
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string folder = ::testing::TempDir();
+  EXPECT_EQ(load_error(folder), folder + ": is a folder, not a case file");
+  EXPECT_EQ(load_error(folder + "/no_such_case.toml"),
+            folder + "/no_such_case.toml: cannot open the case file");
+}
