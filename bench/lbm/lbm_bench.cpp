@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -26,7 +27,7 @@ struct Options {
   bool quick = false;
   int repetitions = 9;
   std::string only; // run only this case (cavity, moving_discs, porous, porous_mask); all if empty
-  int threads = 0;  // run only this thread count; 1 and 2 when 0
+  int threads = 0;  // run only this thread count (any up to OpenMP's); 1 and 2 when 0
   int size = 0; // cavity: only this lattice size (1024 and 4096 when 0); moving_discs: this size
                 // with the same density of discs; porous scenes: this size (1024 when 0)
 };
@@ -268,6 +269,15 @@ int main(int argc, char** argv) {
       o.repetitions = 3;
     } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
       o.only = argv[++i];
+      const char* cases[] = {"cavity", "moving_discs", "porous", "porous_mask"};
+      if (std::none_of(std::begin(cases), std::end(cases),
+                       [&](const char* c) { return o.only == c; })) {
+        std::fprintf(stderr,
+                     "lbm_bench: --only takes cavity, moving_discs, porous or porous_mask, got "
+                     "'%s'\n",
+                     o.only.c_str());
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
       o.threads = count_argument("--threads", argv[++i], 1);
     } else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
@@ -285,9 +295,17 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (o.threads > omp_get_max_threads()) {
+    std::fprintf(stderr, "lbm_bench: --threads %d is more than the %d OpenMP allows here\n",
+                 o.threads, omp_get_max_threads());
+    return 2;
+  }
+  // 1 and 2 threads, or the one asked for.
   std::vector<int> thread_counts;
-  for (int t = 1; t <= std::min(2, omp_get_max_threads()); ++t)
-    if (o.threads == 0 || o.threads == t) thread_counts.push_back(t);
+  if (o.threads > 0)
+    thread_counts = {o.threads};
+  else
+    for (int t = 1; t <= std::min(2, omp_get_max_threads()); ++t) thread_counts.push_back(t);
   std::vector<int> sizes = {1024};
   if (!o.quick) sizes.push_back(4096);
   if (o.size > 0) sizes = {o.size};

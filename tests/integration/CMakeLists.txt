@@ -31,3 +31,8 @@ set_tests_properties(stability_detectors PROPERTIES TIMEOUT 300)
 add_test(NAME borehole_small_skipping
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_skipping.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(borehole_small_skipping PROPERTIES TIMEOUT 600)
+
+# bench/lbm: lbm_bench's JSON lines on a small lattice (fields and their consistency, not timings).
+add_test(NAME lbm_bench_output
+         COMMAND ${HYDROFRAC_PYTHON} ${PROJECT_SOURCE_DIR}/bench/lbm/test_lbm_bench.py ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(lbm_bench_output PROPERTIES TIMEOUT 300)

@@ -1,0 +1,101 @@
+"""lbm_bench's output as a reader of its JSON lines relies on it, on a lattice small enough for a
+test: every line one JSON object, every case at every thread count, the fields each case
+promises and their consistency (a scene's step cost from its fluid fraction and rate, the
+lattice's footprint from its size); usage errors refused with exit code 2. No timing is
+checked: the rates only have to be positive and finite.
+
+    test_lbm_bench.py BIN_DIR
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+BIN = None
+SIZE = 128
+
+
+def bench(*args):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("OMP_")}
+    return subprocess.run([os.path.join(BIN, "lbm_bench"), *args], capture_output=True, text=True,
+                          timeout=300, env=env)
+
+
+class Output(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        p = bench("--quick", "--size", str(SIZE))
+        cls.returncode, cls.stderr = p.returncode, p.stderr
+        cls.rows = [json.loads(line) for line in p.stdout.splitlines()]
+
+    def test_every_case_at_every_thread_count(self):
+        self.assertEqual(self.returncode, 0, self.stderr)
+        threads = sorted({r["threads"] for r in self.rows})
+        self.assertEqual(threads, [1, 2][: min(2, os.cpu_count() or 1)])
+        expected = {(c, p, t) for t in threads
+                    for c, p in [("cavity", "double"), ("cavity", "float"),
+                                 ("moving_discs", "double"), ("porous", "double"),
+                                 ("porous_mask", "double")]}
+        got = [(r["case"], r["precision"], r["threads"]) for r in self.rows]
+        self.assertEqual(sorted(got), sorted(expected))
+
+    def test_rates_are_positive_and_finite_on_the_lattice_asked_for(self):
+        for r in self.rows:
+            self.assertEqual((r["nx"], r["ny"]), (SIZE, SIZE), r)
+            for key in ("mlups", "ceiling_mlups", "fraction"):
+                self.assertTrue(math.isfinite(r[key]) and r[key] > 0, (key, r))
+
+    def test_cavity_footprints_are_the_lattice_and_the_ceiling_arrays(self):
+        for r in self.rows:
+            if r["case"] != "cavity":
+                continue
+            size = 8 if r["precision"] == "double" else 4
+            # Nine populations a node, the lattice with its ghost ring.
+            self.assertAlmostEqual(r["lattice_mb"], 9 * size * (SIZE + 2) ** 2 * 1e-6, delta=0.06)
+            self.assertAlmostEqual(r["ceiling_mb"], 9 * size * SIZE ** 2 * 1e-6, delta=0.06)
+
+    def test_moving_discs_keep_the_density_of_discs(self):
+        for r in self.rows:
+            if r["case"] == "moving_discs":
+                self.assertEqual(r["discs"], round(3000 * SIZE ** 2 / 1024 ** 2))
+                self.assertTrue(0.5 < r["fluid_fraction"] < 1, r)
+
+    def test_porous_step_cost_follows_from_fluid_fraction_and_rate(self):
+        for r in self.rows:
+            if not r["case"].startswith("porous"):
+                continue
+            f = r["fluid_fraction"]
+            self.assertTrue(0.1 < f <= 0.2, r)
+            self.assertEqual(r["discs"] == 0, r["case"] == "porous_mask", r)
+            # Printed to three and two decimals.
+            self.assertAlmostEqual(r["step_cost_vs_full"], f / r["fraction"],
+                                   delta=0.0005 + 0.0005 / r["fraction"])
+            self.assertAlmostEqual(r["cost_over_fluid_fraction"], r["step_cost_vs_full"] / f,
+                                   delta=0.005 + 0.0005 / f)
+
+
+class Options(unittest.TestCase):
+    def test_only_and_threads_select_one_line(self):
+        p = bench("--quick", "--size", "64", "--only", "porous_mask", "--threads", "1")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = [json.loads(line) for line in p.stdout.splitlines()]
+        self.assertEqual([(r["case"], r["threads"], r["nx"]) for r in rows],
+                         [("porous_mask", 1, 64)])
+
+    def test_usage_errors_exit_2_naming_the_option(self):
+        for args, words in [(["--only", "cavities"], "--only takes cavity"),
+                            (["--size", "10"], "--size needs a whole number of at least 64"),
+                            (["--threads", "0"], "--threads needs a whole number of at least 1"),
+                            (["--threads", "4096"], "--threads 4096 is more than"),
+                            (["--bogus"], "unknown argument '--bogus'")]:
+            p = bench(*args)
+            self.assertEqual(p.returncode, 2, (args, p.stdout, p.stderr))
+            self.assertIn(words, p.stderr, args)
+            self.assertEqual(p.stdout, "", args)
+
+
+if __name__ == "__main__":
+    BIN = sys.argv.pop(1)
+    unittest.main()
