@@ -223,6 +223,9 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--quick") == 0) {
       quick = true;
+    } else if (std::strcmp(argv[a], "--help") == 0) {
+      std::printf("usage: dem_bench [--quick]\n");
+      return 0;
     } else {
       std::fprintf(stderr, "usage: dem_bench [--quick]\n");
       return 2;

@@ -5,6 +5,8 @@
 // noisy: a ratio within a pair of runs a second apart moves less than one of two medians).
 #include "hf/lbm/lattice.hpp"
 
+#include "count_argument.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -247,18 +249,6 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   print(line + extra);
 }
 
-// The whole number `text` given to `option`, at least `least`; exits with a usage error otherwise.
-int count_argument(const char* option, const char* text, int least) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || v < least || v > 1 << 20) {
-    std::fprintf(stderr, "lbm_bench: %s needs a whole number of at least %d, got '%s'\n", option,
-                 least, text);
-    std::exit(2);
-  }
-  return int(v);
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -279,10 +269,10 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
-      o.threads = count_argument("--threads", argv[++i], 1);
+      o.threads = hf::bench::count_argument("lbm_bench", "--threads", argv[++i], 1);
     } else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
       // Below 64 nodes a side the moving discs' scene has no room for its discs.
-      o.size = count_argument("--size", argv[++i], 64);
+      o.size = hf::bench::count_argument("lbm_bench", "--size", argv[++i], 64);
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
           "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous|porous_mask] "

@@ -1,10 +1,13 @@
 // One coupling window's exchange at the reference scene's size (kinematics out, force and torque
 // back) through the protocol library, against a bare ZeroMQ multipart ping-pong of the same bytes,
 // over ipc:// and tcp://127.0.0.1. One JSON object per line.
-//   protocol_bench [--particles N] [--rounds R]
+//   protocol_bench [--quick] [--particles N] [--rounds R]
 #include "hf/cp/codec.hpp"
 #include "hf/cp/endpoint.hpp"
 #include "hf/cp/typed.hpp"
+
+#include "count_argument.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -129,14 +132,19 @@ double bare_round_trip_us(const std::string& endpoint, std::size_t n, int rounds
 int main(int argc, char** argv) {
   std::size_t n = 7317;
   int rounds = 400;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--particles")
-      n = std::stoul(argv[i + 1]);
-    else if (a == "--rounds")
-      rounds = std::stoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "protocol_bench: unknown option %s\n", argv[i]);
+    if (a == "--quick") {
+      rounds = 50;
+    } else if (a == "--particles" && i + 1 < argc) {
+      n = std::size_t(hf::bench::count_argument("protocol_bench", "--particles", argv[++i], 1));
+    } else if (a == "--rounds" && i + 1 < argc) {
+      rounds = hf::bench::count_argument("protocol_bench", "--rounds", argv[++i], 5);
+    } else if (a == "--help") {
+      std::printf("usage: protocol_bench [--quick] [--particles N] [--rounds R]\n");
+      return 0;
+    } else {
+      std::fprintf(stderr, "protocol_bench: unknown argument '%s' (try --help)\n", argv[i]);
       return 2;
     }
   }

@@ -32,7 +32,7 @@ add_test(NAME borehole_small_skipping
          COMMAND ${HYDROFRAC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_skipping.py ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(borehole_small_skipping PROPERTIES TIMEOUT 600)
 
-# bench/lbm: lbm_bench's JSON lines on a small lattice (fields and their consistency, not timings).
-add_test(NAME lbm_bench_output
-         COMMAND ${HYDROFRAC_PYTHON} ${PROJECT_SOURCE_DIR}/bench/lbm/test_lbm_bench.py ${CMAKE_BINARY_DIR}/bin)
-set_tests_properties(lbm_bench_output PROPERTIES TIMEOUT 300)
+# bench/: the benchmarks' JSON lines on small scenes (fields and their consistency, not timings).
+add_test(NAME bench_output
+         COMMAND ${HYDROFRAC_PYTHON} ${PROJECT_SOURCE_DIR}/bench/test_bench_output.py ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(bench_output PROPERTIES TIMEOUT 300)

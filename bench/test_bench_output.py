@@ -1,10 +1,11 @@
-"""lbm_bench's output as a reader of its JSON lines relies on it, on a lattice small enough for a
-test: every line one JSON object, every case at every thread count, the fields each case
-promises and their consistency (a scene's step cost from its fluid fraction and rate, the
-lattice's footprint from its size); usage errors refused with exit code 2. No timing is
-checked: the rates only have to be positive and finite.
+"""The benchmarks' output as a reader of their JSON lines relies on it, on scenes small enough
+for a test. For lbm_bench: every line one JSON object, every case at every thread count, the
+fields each case promises and their consistency (a scene's step cost from its fluid fraction and
+rate, the lattice's footprint from its size). For protocol_bench and dem_bench: their lines and
+fields. For all three: usage errors refused with exit code 2. No timing is checked: the rates
+only have to be positive and finite.
 
-    test_lbm_bench.py BIN_DIR
+    test_bench_output.py BIN_DIR
 """
 import json
 import math
@@ -17,13 +18,17 @@ BIN = None
 SIZE = 128
 
 
-def bench(*args):
+def bench(*args, program="lbm_bench"):
     env = {k: v for k, v in os.environ.items() if not k.startswith("OMP_")}
-    return subprocess.run([os.path.join(BIN, "lbm_bench"), *args], capture_output=True, text=True,
+    return subprocess.run([os.path.join(BIN, program), *args], capture_output=True, text=True,
                           timeout=300, env=env)
 
 
-class Output(unittest.TestCase):
+def positive(value):
+    return math.isfinite(value) and value > 0
+
+
+class LbmBench(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         p = bench("--quick", "--size", str(SIZE))
@@ -45,7 +50,7 @@ class Output(unittest.TestCase):
         for r in self.rows:
             self.assertEqual((r["nx"], r["ny"]), (SIZE, SIZE), r)
             for key in ("mlups", "ceiling_mlups", "fraction"):
-                self.assertTrue(math.isfinite(r[key]) and r[key] > 0, (key, r))
+                self.assertTrue(positive(r[key]), (key, r))
 
     def test_cavity_footprints_are_the_lattice_and_the_ceiling_arrays(self):
         for r in self.rows:
@@ -76,7 +81,7 @@ class Output(unittest.TestCase):
                                    delta=0.005 + 0.0005 / f)
 
 
-class Options(unittest.TestCase):
+class LbmBenchOptions(unittest.TestCase):
     def test_only_and_threads_select_one_line(self):
         p = bench("--quick", "--size", "64", "--only", "porous_mask", "--threads", "1")
         self.assertEqual(p.returncode, 0, p.stderr)
@@ -94,6 +99,53 @@ class Options(unittest.TestCase):
             self.assertEqual(p.returncode, 2, (args, p.stdout, p.stderr))
             self.assertIn(words, p.stderr, args)
             self.assertEqual(p.stdout, "", args)
+
+
+class ProtocolBench(unittest.TestCase):
+    def test_one_line_a_transport_with_the_window_bytes(self):
+        p = bench("--quick", "--particles", "100", program="protocol_bench")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = [json.loads(line) for line in p.stdout.splitlines()]
+        self.assertEqual([r["transport"] for r in rows], ["ipc", "tcp"])
+        for r in rows:
+            self.assertEqual(r["particles"], 100)
+            # Kinematics out (id, position, velocity, angular velocity), force and torque back.
+            self.assertEqual((r["bytes_out"], r["bytes_back"]), (100 * 44, 100 * 28))
+            for key in ("median_us", "bare_zmq_median_us", "ratio"):
+                self.assertTrue(positive(r[key]), (key, r))
+
+    def test_usage_errors_exit_2_naming_the_option(self):
+        for args, words in [(["--particles", "-5"], "--particles needs a whole number of at least 1"),
+                            (["--particles", "x"], "--particles needs a whole number"),
+                            (["--rounds", "2"], "--rounds needs a whole number of at least 5"),
+                            (["--bogus"], "unknown argument '--bogus'")]:
+            p = bench(*args, program="protocol_bench")
+            self.assertEqual(p.returncode, 2, (args, p.stdout, p.stderr))
+            self.assertIn(words, p.stderr, args)
+            self.assertEqual(p.stdout, "", args)
+        p = bench("--help", program="protocol_bench")
+        self.assertEqual((p.returncode, p.stderr), (0, ""))
+        self.assertIn("usage: protocol_bench", p.stdout)
+
+
+class DemBench(unittest.TestCase):
+    def test_quick_run_gives_its_three_cases(self):
+        p = bench("--quick", program="dem_bench")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        rows = [json.loads(line) for line in p.stdout.splitlines()]
+        self.assertEqual([r["case"] for r in rows],
+                         ["compression_10k", "bonded_rock_7317", "neighbor_build_10k"])
+        for r in rows:
+            self.assertTrue(positive(r["particle_steps_per_s"]), r)
+        self.assertTrue(rows[2]["same_pairs"], "the two neighbour builds find the same pairs")
+
+    def test_unknown_argument_exits_2_and_help_0(self):
+        p = bench("--bogus", program="dem_bench")
+        self.assertEqual((p.returncode, p.stdout), (2, ""))
+        self.assertIn("usage: dem_bench", p.stderr)
+        p = bench("--help", program="dem_bench")
+        self.assertEqual(p.returncode, 0)
+        self.assertIn("usage: dem_bench", p.stdout)
 
 
 if __name__ == "__main__":
