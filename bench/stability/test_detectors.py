@@ -38,7 +38,7 @@ DETECTORS = [
     ("lbm_disc_outside", "lbm_solver", 2, ["[lbm.disc] x", "outside the domain"]),
     ("lbm_sides_not_paired", "lbm_solver", 2, ["left and right must both be periodic"]),
     ("lbm_pressure_side_density", "lbm_solver", 2, ["pressure density rho must be positive"]),
-    ("lbm_nan_input", "lbm_solver", 2, ["initial_velocity = nan is out of range"]),
+    ("lbm_nan_input", "lbm_solver", 2, ["initial_velocity = nan must be a finite number"]),
     ("lbm_injection_outside", "lbm_solver", 2, ["injection centre outside the domain"]),
     ("lbm_injection_no_node", "lbm_solver", 2, ["contains no lattice node"]),
     ("lbm_injection_no_ceiling", "lbm_solver", 2, ["[lbm.injection] ceiling must be positive"]),

@@ -1,6 +1,7 @@
 #include "hf/case_file.hpp"
 #include "hf/errors.hpp"
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -151,7 +152,12 @@ void Section::validate() const {
       for (double x : values)
         if (!p->in_range(x)) {
           std::ostringstream m;
-          m << "= " << x << " is out of range " << p->range_text() << " (" << p->doc << ")";
+          m << "= " << x;
+          if (std::isfinite(x))
+            m << " is out of range " << p->range_text();
+          else
+            m << " must be a finite number";
+          m << " (" << p->doc << ")";
           fail(key, m.str());
         }
     }

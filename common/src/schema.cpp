@@ -72,7 +72,7 @@ Param& Param::at_most(double v) {
 }
 
 bool Param::in_range(double v) const {
-  if (std::isnan(v)) return false;
+  if (!std::isfinite(v)) return false; // no key takes an infinite value
   if (min_open ? !(v > min) : !(v >= min)) return false;
   if (max_open ? !(v < max) : !(v <= max)) return false;
   return true;

@@ -2,6 +2,7 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
 #include "hf/output_schema.hpp"
+#include "hf/step_count.hpp"
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -54,7 +55,7 @@ int run_standalone(const CaseFile& c, bool check_only) {
     throw UsageError(c.name() + ": [dem] end_time must be positive for a standalone run");
   System& sys = *dc.system;
   const double dt = sys.time_step();
-  const std::int64_t steps = std::int64_t(std::ceil(dc.end_time / dt - 1e-9));
+  const std::int64_t steps = step_count(c.name() + ": [dem]", dc.end_time, dt);
   std::cout << "dem: " << steps << " steps to t = " << dc.end_time << "\n";
   // [output] is read before --check returns, so that a check refuses what the run would.
   const double interval_in = c.section("output", output_schema()).real("interval");

@@ -2,6 +2,7 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
 #include "hf/output_schema.hpp"
+#include "hf/step_count.hpp"
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -283,8 +284,8 @@ int run_standalone(const CaseFile& c, bool check_only) {
   print_derived(lc, std::cout);
   if (!(lc.end_time > 0))
     throw UsageError(c.name() + ": [lbm] end_time must be positive for a standalone run");
-  std::cout << "lbm: " << std::int64_t(std::ceil(lc.end_time / lc.units->dt() - 1e-9))
-            << " steps to t = " << lc.end_time << "\n";
+  const std::int64_t steps = step_count(c.name() + ": [lbm]", lc.end_time, lc.units->dt());
+  std::cout << "lbm: " << steps << " steps to t = " << lc.end_time << "\n";
   // [output] is read before --check returns, so that a check refuses what the run would.
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;

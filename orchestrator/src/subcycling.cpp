@@ -16,7 +16,16 @@ Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_
   s.lbm_steps = lbm_steps_per_window;
   s.dt_lbm = dt_lbm;
   s.dt_window = double(lbm_steps_per_window) * dt_lbm;
-  s.dem_steps = std::max<std::int64_t>(1, std::int64_t(std::ceil(s.dt_window / dt_dem_stable)));
+  // A DEM far stiffer than the lattice would need more steps a window than a count holds (and the
+  // loop below would not end): refused, with both steps.
+  const double dem_steps = std::ceil(s.dt_window / dt_dem_stable);
+  if (!(dem_steps <= 1e9))
+    throw UsageError("a coupling window of " + std::to_string(s.dt_window) +
+                     " (model time) needs " + std::to_string(dem_steps) +
+                     " DEM steps of the stable " + std::to_string(dt_dem_stable) +
+                     ", more than 1e9: the DEM's contacts or bonds are far too stiff for the "
+                     "lattice's step (check [dem.contact] kn and [dem.bonds] modulus)");
+  s.dem_steps = std::max<std::int64_t>(1, std::int64_t(dem_steps));
   // Round-off in the division must not leave the imposed step above the stable one.
   while (s.dt_window / double(s.dem_steps) > dt_dem_stable) ++s.dem_steps;
   s.dt_dem = s.dt_window / double(s.dem_steps);

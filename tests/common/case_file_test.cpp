@@ -69,6 +69,16 @@ TEST(CaseFile, OutOfRangeNamesRangeAndDoc) {
       << e;
 }
 
+TEST(CaseFile, InfiniteOrNanRefusedEvenWhereTheRangeIsOpen) {
+  // tau's range (0.5, inf) is open above; origin has no range at all.
+  EXPECT_EQ(error_of("[lbm]\nnx = 64\ntau = inf\n"),
+            "case.toml:3: [lbm] tau = inf must be a finite number (BGK relaxation time)");
+  EXPECT_EQ(error_of("[lbm]\nnx = 64\norigin = [0.0, -inf]\n"),
+            "case.toml:3: [lbm] origin = -inf must be a finite number (lower-left corner)");
+  EXPECT_EQ(error_of("[lbm]\nnx = 64\norigin = [nan, 0.0]\n"),
+            "case.toml:3: [lbm] origin = nan must be a finite number (lower-left corner)");
+}
+
 TEST(CaseFile, WrongTypeAndChoice) {
   EXPECT_NE(error_of("[lbm]\nnx = 6.5\n").find("nx must be an integer"), std::string::npos);
   EXPECT_NE(error_of("[lbm]\nnx = 8\ncollision = \"mrt\"\n").find("is not one of: bgk, trt"),

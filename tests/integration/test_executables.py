@@ -66,6 +66,9 @@ class LbmSolver(unittest.TestCase):
     def test_check_refuses_a_bad_output_section_as_the_run_does(self):
         check_refuses_bad_output(self, "lbm_solver", case("poiseuille", "case.toml"))
 
+    def test_an_end_time_beyond_any_step_count_is_refused(self):
+        check_refuses_endless_run(self, "lbm_solver", case("poiseuille", "case.toml"), "lbm")
+
     def test_check_prints_the_derived_quantities_and_runs_nothing(self):
         with tempfile.TemporaryDirectory() as d:
             p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--check", "--set", "output.folder=" + d])
@@ -157,9 +160,20 @@ def check_refuses_bad_output(test, solver, case_file):
         test.assertRegex(p.stderr, r"bad\.toml:\d+: \[output\] every unknown key")
 
 
+def check_refuses_endless_run(test, solver, case_file, section):
+    """An end time whose step count no integer holds is refused with exit code 2 (it used to
+    overflow to a negative count and run nothing, with exit code 0)."""
+    p = run([exe(solver), case_file, "--check", "--set", section + ".end_time=1e300"])
+    test.assertEqual(p.returncode, 2, p.stderr)
+    test.assertRegex(p.stderr, r"\[" + section + r"\] end_time = 1e\+300 takes .* steps of .*, more than")
+
+
 class DemSolver(unittest.TestCase):
     def test_check_refuses_a_bad_output_section_as_the_run_does(self):
         check_refuses_bad_output(self, "dem_solver", case("two_discs", "case.toml"))
+
+    def test_an_end_time_beyond_any_step_count_is_refused(self):
+        check_refuses_endless_run(self, "dem_solver", case("two_discs", "case.toml"), "dem")
 
     def test_step_above_the_critical_one_is_refused_with_both_numbers(self):
         p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--set", "dem.time_step=0.1"])

@@ -1,0 +1,27 @@
+// The number of steps of a standalone run, refused when no count could hold it.
+#pragma once
+#include "hf/errors.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
+
+namespace hf {
+
+// Steps of dt to reach end_time (the last one may end past it). More than 1e12 steps, or a step
+// so small the count is not finite, is a usage error naming `where` (file and section): cast to
+// an integer such a count would overflow, and the run would do nothing.
+inline std::int64_t step_count(const std::string& where, double end_time, double dt) {
+  constexpr double most = 1e12;
+  const double steps = std::ceil(end_time / dt - 1e-9);
+  if (!(steps <= most)) {
+    std::ostringstream m;
+    m << where << " end_time = " << end_time << " takes " << steps << " steps of " << dt
+      << ", more than the " << most << " a run may have";
+    throw UsageError(m.str());
+  }
+  return std::int64_t(steps);
+}
+
+} // namespace hf
