@@ -152,6 +152,7 @@ void Section::validate() const {
       for (double x : values)
         if (!p->in_range(x)) {
           std::ostringstream m;
+          m.precision(15);
           m << "= " << x;
           if (std::isfinite(x))
             m << " is out of range " << p->range_text();

@@ -19,6 +19,9 @@ Param Param::integer(std::string key, std::string doc) {
   p.type = ParamType::Integer;
   p.unit = "1";
   p.doc = std::move(doc);
+  // The readers keep counts in int: a larger value would wrap round (nx = 2^32 + 2 gave 2).
+  p.min = double(std::numeric_limits<std::int32_t>::min());
+  p.max = double(std::numeric_limits<std::int32_t>::max());
   return p;
 }
 
@@ -81,6 +84,7 @@ bool Param::in_range(double v) const {
 std::string Param::range_text() const {
   if (std::isinf(min) && std::isinf(max)) return "";
   std::ostringstream s;
+  s.precision(15); // whole numbers up to 2^31 in full
   s << (min_open || std::isinf(min) ? "(" : "[");
   if (std::isinf(min))
     s << "-inf";

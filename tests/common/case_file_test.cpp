@@ -79,6 +79,13 @@ TEST(CaseFile, InfiniteOrNanRefusedEvenWhereTheRangeIsOpen) {
             "case.toml:3: [lbm] origin = nan must be a finite number (lower-left corner)");
 }
 
+TEST(CaseFile, IntegersBeyondAnIntRefused) {
+  EXPECT_EQ(error_of("[lbm]\nnx = 4294967298\n"),
+            "case.toml:2: [lbm] nx = 4294967298 is out of range [3, 2147483647] (lattice nodes "
+            "along x)");
+  EXPECT_EQ(error_of("[lbm]\nnx = 2147483647\n"), "");
+}
+
 TEST(CaseFile, WrongTypeAndChoice) {
   EXPECT_NE(error_of("[lbm]\nnx = 6.5\n").find("nx must be an integer"), std::string::npos);
   EXPECT_NE(error_of("[lbm]\nnx = 8\ncollision = \"mrt\"\n").find("is not one of: bgk, trt"),
