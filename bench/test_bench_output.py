@@ -74,11 +74,13 @@ class LbmBench(unittest.TestCase):
             f = r["fluid_fraction"]
             self.assertTrue(0.1 < f <= 0.2, r)
             self.assertEqual(r["discs"] == 0, r["case"] == "porous_mask", r)
-            # Printed to three and two decimals.
-            self.assertAlmostEqual(r["step_cost_vs_full"], f / r["fraction"],
-                                   delta=0.0005 + 0.0005 / r["fraction"])
-            self.assertAlmostEqual(r["cost_over_fluid_fraction"], r["step_cost_vs_full"] / f,
-                                   delta=0.005 + 0.0005 / f)
+            # fraction, fluid_fraction and step_cost_vs_full are printed to three decimals and
+            # cost_over_fluid_fraction to two: each quotient may be off by its own rounding and
+            # by what the rounding of its two operands carries into it.
+            fr, cost = r["fraction"], r["step_cost_vs_full"]
+            self.assertAlmostEqual(cost, f / fr, delta=0.0005 + 0.0005 / fr + f * 0.0005 / fr ** 2)
+            self.assertAlmostEqual(r["cost_over_fluid_fraction"], cost / f,
+                                   delta=0.005 + 0.0005 / f + cost * 0.0005 / f ** 2)
 
 
 class LbmBenchOptions(unittest.TestCase):

@@ -1,8 +1,10 @@
 #include "lbm_case.hpp"
 #include "hf/errors.hpp"
 #include "hf/h5_read.hpp"
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 namespace hf::lbm {
 namespace {
@@ -57,6 +59,12 @@ Schema injection_schema() {
           .at_least(0),
   };
   return s;
+}
+
+// "[x0, x1] x [y0, y1]", the domain in model units.
+std::string domain_text(const LbmCase& lc, double width, double height) {
+  return "[" + std::to_string(lc.x0) + ", " + std::to_string(lc.x0 + width) + "] x [" +
+         std::to_string(lc.y0) + ", " + std::to_string(lc.y0 + height) + "]";
 }
 
 } // namespace
@@ -212,13 +220,16 @@ LbmCase read_lbm_case(const CaseFile& c) {
     const bool inverse = d.flag("inverse");
     // A disc touching an edge is inside: allow round-off.
     const double tol = 1e-9 * (width + height);
+    // Beside periodic sides a disc may reach across them, but its centre lies in the domain.
+    if (x[0] < lc.x0 - tol || x[0] > lc.x0 + width + tol || x[1] < lc.y0 - tol ||
+        x[1] > lc.y0 + height + tol)
+      d.fail("x", "puts the disc's centre outside the domain " + domain_text(lc, width, height));
     if (!inverse &&
         (x[0] - r < lc.x0 - tol || x[0] + r > lc.x0 + width + tol || x[1] - r < lc.y0 - tol ||
          x[1] + r > lc.y0 + height + tol) &&
         !(lc.sides[0].kind == BoundaryKind::Periodic || lc.sides[2].kind == BoundaryKind::Periodic))
-      d.fail("x", "puts the disc (radius " + std::to_string(r) + ") outside the domain [" +
-                      std::to_string(lc.x0) + ", " + std::to_string(lc.x0 + width) + "] x [" +
-                      std::to_string(lc.y0) + ", " + std::to_string(lc.y0 + height) + "]");
+      d.fail("x", "puts the disc (radius " + std::to_string(r) + ") outside the domain " +
+                      domain_text(lc, width, height));
     Disc disc;
     disc.x = lc.to_lattice_x(x[0]);
     disc.y = lc.to_lattice_y(x[1]);
@@ -238,6 +249,18 @@ LbmCase read_lbm_case(const CaseFile& c) {
     j.x = lc.to_lattice_x(ctr[0]);
     j.y = lc.to_lattice_y(ctr[1]);
     j.radius = in.real("radius") / u.dx();
+    if (!(j.x >= 0 && j.x <= p.nx && j.y >= 0 && j.y <= p.ny))
+      in.fail("center", "lies outside the domain " + domain_text(lc, width, height));
+    // The region is the nodes within radius of the centre (set_injection): the nearest node
+    // centre, at (i + 1/2, j + 1/2), must be one of them.
+    const double ni = std::clamp(std::floor(j.x), 0.0, double(p.nx - 1)) + 0.5;
+    const double nj = std::clamp(std::floor(j.y), 0.0, double(p.ny - 1)) + 0.5;
+    if (std::hypot(ni - j.x, nj - j.y) > j.radius) {
+      std::ostringstream m;
+      m << "= " << in.real("radius") << " holds no lattice node (dx = " << u.dx()
+        << "): give at least " << std::hypot(ni - j.x, nj - j.y) * u.dx();
+      in.fail("radius", m.str());
+    }
     if (in.text("mode") == "pressure_ramp") {
       j.mode = InjectionMode::PressureRamp;
       j.rate = u.pressure_to_lattice(in.real("rate") * u.dt());

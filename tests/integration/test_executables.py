@@ -69,6 +69,25 @@ class LbmSolver(unittest.TestCase):
     def test_an_end_time_beyond_any_step_count_is_refused(self):
         check_refuses_endless_run(self, "lbm_solver", case("poiseuille", "case.toml"), "lbm")
 
+    def test_check_refuses_what_the_lattice_would(self):
+        # Each of these passed --check and was refused only by the run, without file or line.
+        borehole = [case("borehole_small", "case.toml"), "--check", "--set", "lbm.end_time=1"]
+        for args, words in [
+                ([case("poiseuille", "case.toml"), "--check", "--set",
+                  "lbm.disc=[{x=[0.06,50.0],r=0.01}]"],  # periodic sides: no edge check
+                 "[lbm.disc] x puts the disc's centre outside the domain [0.000000, 0.125000]"),
+                (borehole + ["--set", "lbm.injection.center=[30.0,12.5]"],
+                 "[lbm.injection] center lies outside the domain [0.000000, 25.000000]"),
+                (borehole + ["--set", "lbm.injection.radius=1e-9"],
+                 "[lbm.injection] radius = 1e-09 holds no lattice node (dx = 0.0625)"),
+                ([case("poiseuille", "case.toml"), "--check", "--set", "lbm.gravity=[inf, 0.0]"],
+                 "[lbm] gravity = inf must be a finite number")]:
+            p = run([exe("lbm_solver"), *args])
+            self.assertEqual(p.returncode, 2, (args, p.stderr))
+            self.assertIn(words, p.stderr, args)
+        p = run([exe("lbm_solver"), *borehole, "--set", "lbm.injection.radius=0.05"])
+        self.assertEqual(p.returncode, 0, p.stderr)  # the nearest node is 0.0442 away
+
     def test_check_prints_the_derived_quantities_and_runs_nothing(self):
         with tempfile.TemporaryDirectory() as d:
             p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--check", "--set", "output.folder=" + d])
