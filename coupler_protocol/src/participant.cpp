@@ -2,6 +2,7 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
 #include <chrono>
+#include <cmath>
 #include <iostream>
 
 namespace hf::cp {
@@ -51,6 +52,8 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
                           " (it belongs in state " + state_names[int(s)] + ")");
   };
   bool started = false;
+  std::int64_t windows = 0;      // from CONFIG steps
+  std::uint64_t next_window = 0; // the STEP due: windows come 0, 1, ... (PROTOCOL.md section 6)
   // Reports the failure to the orchestrator and closes the output; finish() must not throw here.
   auto fail = [&](const std::string& reason, const std::string& kind, int code) {
     std::cerr << me << ": " << reason << "\n";
@@ -78,8 +81,13 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         const std::string stage = m.text("stage");
         if (stage == "case") {
           require(State::Greeted, m);
-          if (m.meta.count("solver_deadline"))
-            deadline = Millis(std::int64_t(m.number("solver_deadline") * 1000));
+          if (m.meta.count("solver_deadline")) {
+            const double s = m.number("solver_deadline");
+            if (!(s > 0 && s <= 1e6))
+              throw ProtocolError("CONFIG: solver_deadline = " + m.text("solver_deadline") +
+                                  " is not a number of seconds in (0, 1e6]");
+            deadline = Millis(std::int64_t(s * 1000));
+          }
           CaseText c{m.text("case"), m.text("case_name"), m.text("run_dir"), {}};
           if (m.meta.count("overrides")) c.overrides = split_lines(m.meta.at("overrides"));
           p.configure(c, r);
@@ -88,8 +96,17 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
           ep.send(std::move(r));
         } else if (stage == "steps") {
           require(State::Configured, m);
-          p.set_steps(m.number("dt"), m.integer("steps_per_window"), m.integer("windows"),
-                      m.number("t0"));
+          const double dt = m.number("dt"), t0 = m.number("t0");
+          const std::int64_t per_window = m.integer("steps_per_window");
+          windows = m.integer("windows");
+          if (!(std::isfinite(dt) && dt > 0))
+            throw ProtocolError("CONFIG steps: dt = " + m.text("dt") + " is not a positive step");
+          if (per_window < 1 || windows < 1)
+            throw ProtocolError("CONFIG steps: steps_per_window = " + m.text("steps_per_window") +
+                                " and windows = " + m.text("windows") + " must both be at least 1");
+          if (!std::isfinite(t0))
+            throw ProtocolError("CONFIG steps: t0 = " + m.text("t0") + " is not a time");
+          p.set_steps(dt, per_window, windows, t0);
           started = true;
           state = State::Started;
           r.set("stage", "steps");
@@ -113,6 +130,11 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         break;
       case MessageType::Step: {
         require(State::Ready, m);
+        if (m.window != next_window || std::int64_t(m.window) >= windows)
+          throw ProtocolError("STEP for window " + std::to_string(m.window) + " where window " +
+                              std::to_string(next_window) + " of " + std::to_string(windows) +
+                              " is due");
+        ++next_window;
         const auto t0 = Clock::now();
         Message r = p.step(m);
         r.set("compute_s", std::chrono::duration<double>(Clock::now() - t0).count());

@@ -104,7 +104,7 @@ public:
   }
 
   void set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) override {
-    if (std::abs(dt - case_.units->dt()) > 1e-12 * case_.units->dt())
+    if (!(std::abs(dt - case_.units->dt()) <= 1e-12 * case_.units->dt()))
       throw UsageError("the orchestrator imposes an LBM step of " + std::to_string(dt) +
                        " but the lattice's is " + std::to_string(case_.units->dt()) +
                        " (fixed by dx, tau and nu)");
@@ -118,6 +118,17 @@ public:
 
   void receive_particles(const cp::ParticleSet& set) override {
     first_particle_ = lat_->disc_count();
+    const LatticeParams& p = case_.params;
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      // A radius or place no disc of this lattice can have is a message at fault, not a state.
+      const double r = set.radius[k] / case_.units->dx();
+      const double x = case_.to_lattice_x(set.x[2 * k]), y = case_.to_lattice_y(set.x[2 * k + 1]);
+      if (!(r > 0 && r <= double(p.nx + p.ny)) || !(x >= 0.0 && x <= p.nx && y >= 0.0 && y <= p.ny))
+        throw cp::ProtocolError(
+            "STATIC: particle " + std::to_string(k) + " of radius " +
+            std::to_string(set.radius[k]) + " at (" + std::to_string(set.x[2 * k]) + ", " +
+            std::to_string(set.x[2 * k + 1]) + ") is not a disc that fits on the lattice");
+    }
     for (std::size_t k = 0; k < set.size(); ++k)
       lat_->add_disc(disc_of(set.x[2 * k], set.x[2 * k + 1], set.v[2 * k], set.v[2 * k + 1],
                              set.omega[k], set.radius[k]));

@@ -168,6 +168,74 @@ class DriveSolvers(unittest.TestCase):
         self.assertIn("bad.toml", err.text("reason"))
         self.assertEqual(proc.wait(timeout=10), 2)
 
+    def configured_lbm(self, steps_meta):
+        """An lbm_solver through HELLO and CONFIG case on settling_disc, then CONFIG steps with
+        steps_meta over the lattice's own dt; returns the process and the dt."""
+        proc = self.start("lbm_solver")
+        case = os.path.join(ROOT, "cases", "settling_disc", "case.toml")
+        dt = float(handshake(self.router, "lbm", case, self.tmp.name).text("dt"))
+        meta = {"stage": "steps", "dt": repr(dt), "steps_per_window": "5", "windows": "2", "t0": "0"}
+        meta.update(steps_meta)
+        self.router.send("lbm", hfcp.Message(hfcp.CONFIG, meta=meta))
+        return proc, dt
+
+    def assert_refused(self, proc, words):
+        _, err = self.router.receive()
+        self.assertEqual(err.type, hfcp.ERROR, err.label)
+        self.assertIn(words, err.text("reason"))
+        self.assertEqual(proc.wait(timeout=10), 1)
+
+    def test_config_steps_that_no_run_can_take_are_refused(self):
+        # Each was taken before: a NaN step, no steps or windows, a NaN start.
+        for meta, words in [({"dt": "nan"}, "CONFIG steps: dt = nan is not a positive step"),
+                            ({"steps_per_window": "0"}, "steps_per_window = 0 and windows = 2"),
+                            ({"windows": "-3"}, "must both be at least 1"),
+                            ({"t0": "nan"}, "CONFIG steps: t0 = nan is not a time")]:
+            proc, _ = self.configured_lbm(meta)
+            self.assert_refused(proc, words)
+
+    def test_a_step_out_of_turn_and_a_disc_off_the_lattice_are_refused(self):
+        disc = {"id": np.zeros(1, dtype=np.uint64), "radius": np.array([0.1]),
+                "x": np.array([[0.5, 2.0]]), "v": np.zeros((1, 2)), "omega": np.zeros(1)}
+        kinematics = {"index": np.zeros(1, dtype=np.uint32), "x": np.array([[0.5, 2.0]]),
+                      "v": np.zeros((1, 2)), "omega": np.zeros(1)}
+        r = self.router
+        for window in (1, 2):  # window 0 is due; 2 is past the two windows as well
+            proc, _ = self.configured_lbm({})
+            self.assertTrue(r.receive()[1].reply)
+            r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"}, arrays=disc))
+            self.assertTrue(r.receive()[1].reply)
+            r.send("lbm", hfcp.Message(hfcp.STEP, window=window, meta={"t": "0"}, arrays=kinematics))
+            self.assert_refused(proc, "STEP for window %d where window 0 of 2 is due" % window)
+        proc, _ = self.configured_lbm({})
+        self.assertTrue(r.receive()[1].reply)
+        huge = dict(disc, radius=np.array([1e300]))
+        r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"}, arrays=huge))
+        self.assert_refused(proc, "STATIC: particle 0 of radius")
+
+    def test_the_python_participant_refuses_the_same(self):
+        alt_dem = os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")
+        case = os.path.join(ROOT, "cases", "two_discs", "case.toml")
+        r = self.router
+        for meta, window, words in [({"dt": "nan"}, None, "CONFIG steps: dt = nan is not a positive step"),
+                                    ({"windows": "0"}, None, "must both be at least 1"),
+                                    ({}, 1, "STEP for window 1 where window 0 of 2 is due")]:
+            proc = subprocess.Popen([sys.executable, alt_dem, "--connect", self.endpoint],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            self.procs.append(proc)
+            dt = float(handshake(r, "dem", case, self.tmp.name).text("dt_stable"))
+            steps = {"stage": "steps", "dt": repr(dt / 2), "steps_per_window": "10", "windows": "2",
+                     "t0": "0"}
+            steps.update(meta)
+            r.send("dem", hfcp.Message(hfcp.CONFIG, meta=steps))
+            if window is not None:
+                self.assertTrue(r.receive()[1].reply)
+                self.assertEqual(r.receive()[1].type, hfcp.STATIC)
+                r.send("dem", hfcp.Message(hfcp.STEP, window=window, meta={"t": "0"}, arrays={
+                    "index": np.zeros(0, dtype=np.uint32), "force": np.zeros((0, 2)),
+                    "torque": np.zeros(0)}))
+            self.assert_refused(proc, words)
+
 
 if __name__ == "__main__":
     BIN, ROOT = sys.argv.pop(1), sys.argv.pop(1)

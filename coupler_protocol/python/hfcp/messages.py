@@ -96,6 +96,13 @@ class Message:
         except ValueError:
             raise ProtocolError("%s: key %r is not a number" % (self.label, key)) from None
 
+    def integer(self, key):
+        try:
+            return int(self.text(key), 10)
+        except ValueError:
+            raise ProtocolError("%s: key %r = %r is not an integer" % (
+                self.label, key, self.text(key))) from None
+
 
 def encode_meta(meta):
     lines = []

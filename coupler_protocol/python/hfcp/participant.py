@@ -3,6 +3,7 @@
 Subclass Participant, then call run_participant(p, endpoint). The loop answers HELLO, CONFIG,
 STATIC, STEP, OUTPUT and FINISH, refuses CHECKPOINT, and reports every failure as ERROR.
 """
+import math
 import sys
 import time
 import tomllib
@@ -79,6 +80,7 @@ def run_participant(p, endpoint):
     ep = SolverEndpoint(endpoint, p.role)
     deadline_ms = 120000
     started = False
+    windows = [0, 0]  # the windows configured, and the STEP due (they come 0, 1, ...)
     # PROTOCOL.md section 7: greeted -> configured -> started -> ready (windows may run).
     state = ["greeted"]
 
@@ -110,7 +112,11 @@ def run_participant(p, endpoint):
                 if stage == "case":
                     require("greeted", m)
                     if "solver_deadline" in m.meta:
-                        deadline_ms = int(float(m.meta["solver_deadline"]) * 1000)
+                        seconds = m.number("solver_deadline")
+                        if not 0 < seconds <= 1e6:
+                            raise ProtocolError("CONFIG: solver_deadline = %s is not a number of "
+                                                "seconds in (0, 1e6]" % m.text("solver_deadline"))
+                        deadline_ms = int(seconds * 1000)
                     overrides = [o for o in m.meta.get("overrides", "").split("\n") if o]
                     p.configure(CaseText(m.text("case"), m.text("case_name"), m.text("run_dir"),
                                          overrides), meta)
@@ -118,8 +124,17 @@ def run_participant(p, endpoint):
                     ep.send(Message(CONFIG, reply=True, meta=meta))
                 elif stage == "steps":
                     require("configured", m)
-                    p.set_steps(m.number("dt"), int(m.text("steps_per_window")),
-                                int(m.text("windows")), m.number("t0"))
+                    dt, t0 = m.number("dt"), m.number("t0")
+                    per_window, windows[0] = m.integer("steps_per_window"), m.integer("windows")
+                    if not (math.isfinite(dt) and dt > 0):
+                        raise ProtocolError("CONFIG steps: dt = %s is not a positive step" % m.text("dt"))
+                    if per_window < 1 or windows[0] < 1:
+                        raise ProtocolError("CONFIG steps: steps_per_window = %s and windows = %s "
+                                            "must both be at least 1" % (
+                                                m.text("steps_per_window"), m.text("windows")))
+                    if not math.isfinite(t0):
+                        raise ProtocolError("CONFIG steps: t0 = %s is not a time" % m.text("t0"))
+                    p.set_steps(dt, per_window, windows[0], t0)
                     started = True
                     state[0] = "started"
                     ep.send(Message(CONFIG, reply=True, meta=meta))
@@ -135,6 +150,10 @@ def run_participant(p, endpoint):
                 ep.send(Message(STATIC, reply=True))
             elif m.type == STEP:
                 require("ready", m)
+                if m.window != windows[1] or m.window >= windows[0]:
+                    raise ProtocolError("STEP for window %d where window %d of %d is due" % (
+                        m.window, windows[1], windows[0]))
+                windows[1] += 1
                 t0 = time.perf_counter()
                 r = p.step(m)
                 r.meta["compute_s"] = repr(time.perf_counter() - t0)
