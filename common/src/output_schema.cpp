@@ -24,9 +24,7 @@ std::string run_folder(const CaseFile& c, const std::string& suffix) {
     folder =
         "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + suffix;
   }
-  const std::filesystem::path dir = std::filesystem::absolute(folder).lexically_normal();
-  std::filesystem::create_directories(dir);
-  return dir.string();
+  return std::filesystem::absolute(folder).lexically_normal().string();
 }
 
 } // namespace hf

@@ -61,11 +61,13 @@ class AltDem(hfcp.Participant):
         # A disc on a wall spring: omega dt < 2 (REFERENCES.md, explicit stability).
         reply["dt_stable"] = repr(SAFETY * 2.0 / math.sqrt(self.kn / self.m.min()))
         reply["derived.particles"] = str(len(self.r))
-        with open(os.path.join(run_dir, "alt_dem.csv"), "w") as f:
-            f.write("time,particle,x,y,vx,vy,omega\n")
 
     def set_steps(self, dt, steps_per_window, windows, t0):
         self.dt, self.per_window, self.t0 = dt, steps_per_window, t0
+        # The output starts with the run, not at CONFIG case: a --check must write nothing.
+        os.makedirs(self.run_dir, exist_ok=True)
+        with open(os.path.join(self.run_dir, "alt_dem.csv"), "w") as f:
+            f.write("time,particle,x,y,vx,vy,omega\n")
 
     def particles(self):
         n = len(self.r)

@@ -62,7 +62,9 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double interval = interval_in > 0 ? interval_in : dc.end_time / 10;
   if (check_only) return 0;
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / dt));
-  DemOutput out(run_folder(c, "_dem"), c.text());
+  const std::string dir = run_folder(c, "_dem");
+  std::filesystem::create_directories(dir);
+  DemOutput out(dir, c.text());
   apply_external(sys, dc.gravity, {}, {}, {});
   std::int64_t index = 0;
   out.write(sys, index++, sys.time(), {}, {});

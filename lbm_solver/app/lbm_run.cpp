@@ -28,12 +28,13 @@ std::vector<double> disc_forces(const Lattice<T>& lat, const UnitConverter& u) {
 
 // interval: model time between outputs.
 template <typename T>
-int run_standalone_typed(const CaseFile& c, const LbmCase& lc, double interval) {
+int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t steps,
+                         double interval) {
   const UnitConverter& u = *lc.units;
-  const std::int64_t steps = std::int64_t(std::ceil(lc.end_time / u.dt() - 1e-9));
   auto lat = build_lattice<T>(lc);
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / u.dt()));
   const std::string dir = run_folder(c, "_lbm");
+  std::filesystem::create_directories(dir);
   LbmOutput out(dir, c.text(), lc);
   std::FILE* series = std::fopen((dir + "/lbm_series.csv").c_str(), "w");
   if (!series) throw RunError(dir + "/lbm_series.csv: cannot create");
@@ -301,8 +302,8 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : lc.end_time / 10;
   if (check_only) return 0;
-  return lc.single_precision ? run_standalone_typed<float>(c, lc, interval)
-                             : run_standalone_typed<double>(c, lc, interval);
+  return lc.single_precision ? run_standalone_typed<float>(c, lc, steps, interval)
+                             : run_standalone_typed<double>(c, lc, steps, interval);
 }
 
 std::unique_ptr<cp::Participant> make_participant() {

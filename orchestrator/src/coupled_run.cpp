@@ -243,7 +243,8 @@ void CoupledRun::choose_placement() {
 }
 
 void CoupledRun::start() {
-  std::filesystem::create_directories(cfg_.run_dir);
+  // A check writes nothing: the solvers create their outputs only once the steps are set.
+  if (!opt_.check) std::filesystem::create_directories(cfg_.run_dir);
   std::string bind = cfg_.endpoint;
   if (bind.empty()) {
     if (opt_.attach) throw UsageError("--attach needs [coupling] endpoint = \"tcp://HOST:PORT\"");

@@ -27,8 +27,8 @@ def case(*parts):
     return os.path.join(ROOT, "cases", *parts)
 
 
-def run(cmd, timeout=120):
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+def run(cmd, timeout=120, cwd=None):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=cwd)
 
 
 def read(path):
@@ -237,6 +237,25 @@ class DemSolver(unittest.TestCase):
             root = ET.parse(os.path.join(d, "dem.xmf")).getroot()
             self.assertTrue(root.findall(".//Topology[@TopologyType='Polyvertex']"))
             self.assertTrue(root.findall(".//Topology[@TopologyType='Polyline']"))
+
+
+class Checks(unittest.TestCase):
+    def test_a_check_writes_nothing(self):
+        # The run folder defaults to runs/NAME below the working directory; a check, passing or
+        # refused, must not create it (the orchestrator did, and the Python DEM wrote its CSV).
+        alt_dem = "/usr/bin/python3 " + os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")
+        for cmd, code in [
+                ([exe("orchestrator"), case("borehole_small", "case.toml"), "--check"], 0),
+                ([exe("orchestrator"), case("settling_disc", "case.toml"), "--check", "--set",
+                  "coupling.dem_command=" + alt_dem], 0),
+                ([exe("orchestrator"), case("borehole_small", "case.toml"), "--check", "--set",
+                  "lbm.dx=10"], 2),
+                ([exe("lbm_solver"), case("poiseuille", "case.toml"), "--check"], 0),
+                ([exe("dem_solver"), case("two_discs", "case.toml"), "--check"], 0)]:
+            with tempfile.TemporaryDirectory() as d:
+                p = run(cmd, cwd=d)
+                self.assertEqual(p.returncode, code, (cmd, p.stderr))
+                self.assertEqual(os.listdir(d), [], cmd)
 
 
 class CoupledFaults(unittest.TestCase):

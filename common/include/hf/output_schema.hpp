@@ -11,7 +11,7 @@ Schema output_schema();
 
 // The run folder, absolute: [output] folder, or runs/NAME where NAME is the case's folder (for a
 // file called case.toml) or file name, followed by `suffix` ("_lbm" for a standalone LBM run).
-// The folder is created.
+// Only named, not created: a --check writes nothing.
 std::string run_folder(const CaseFile& c, const std::string& suffix = "");
 
 } // namespace hf
