@@ -258,6 +258,18 @@ class Checks(unittest.TestCase):
                 self.assertEqual(os.listdir(d), [], cmd)
 
 
+class CoupledKeys(unittest.TestCase):
+    def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
+        for key in ("step_deadline", "connect_deadline"):
+            for value, words in (("1e300", "is out of range (0, 1000000]"),
+                                 ("inf", "must be a finite number")):
+                p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
+                         "--set", "coupling.%s=%s" % (key, value)])
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn("[coupling] %s = " % key, p.stderr)
+                self.assertIn(words, p.stderr)
+
+
 class CoupledFaults(unittest.TestCase):
     """A real solver dies or hangs mid-run; the survivor's files stay valid."""
 
