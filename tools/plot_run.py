@@ -126,21 +126,38 @@ def fig_series(path, out):
     plt.close(fig)
 
 
+def instant_count(text):
+    n = int(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError("must be at least 1, got %d" % n)
+    return n
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run")
-    ap.add_argument("--instants", type=int, default=4)
+    ap.add_argument("--instants", type=instant_count, default=4,
+                    help="instants of figures 3 and 5 (at least 1; default 4)")
     args = ap.parse_args()
     dem_path, lbm_path = os.path.join(args.run, "dem.h5"), os.path.join(args.run, "lbm.h5")
     for path in (dem_path, lbm_path):
         if not os.path.exists(path):
             print("plot_run.py: %s is missing: is %s a run folder?" % (path, args.run), file=sys.stderr)
             return 2
-    with h5py.File(dem_path, "r") as dem:
-        fig_displacement(dem, os.path.join(args.run, "fig3_displacement.png"), args.instants)
-        fig_events(dem, os.path.join(args.run, "fig4_events.png"))
-    with h5py.File(lbm_path, "r") as lbm:
-        fig_pressure(lbm, os.path.join(args.run, "fig5_pressure.png"), args.instants)
+    # A run stopped before its first output leaves files without fields; a damaged file does not
+    # open.
+    path = dem_path
+    try:
+        with h5py.File(dem_path, "r") as dem:
+            fig_displacement(dem, os.path.join(args.run, "fig3_displacement.png"), args.instants)
+            fig_events(dem, os.path.join(args.run, "fig4_events.png"))
+        path = lbm_path
+        with h5py.File(lbm_path, "r") as lbm:
+            fig_pressure(lbm, os.path.join(args.run, "fig5_pressure.png"), args.instants)
+    except (OSError, KeyError) as e:
+        print("plot_run.py: %s has nothing to draw (a run stopped before its first output, or a "
+              "damaged file): %s" % (path, e), file=sys.stderr)
+        return 1
     series = os.path.join(args.run, "series.csv")
     if os.path.exists(series):
         fig_series(series, os.path.join(args.run, "timeseries.png"))

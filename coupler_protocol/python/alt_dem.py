@@ -118,8 +118,12 @@ class AltDem(hfcp.Participant):
 
 
 if __name__ == "__main__":
-    endpoint = sys.argv[sys.argv.index("--connect") + 1] if "--connect" in sys.argv else None
-    if endpoint is None:
-        print(__doc__, file=sys.stderr)
+    args = sys.argv[1:]
+    if args in (["--help"], ["-h"]):
+        print(__doc__ + "\nusage: alt_dem.py --connect ENDPOINT")
+        sys.exit(0)
+    if len(args) != 2 or args[0] != "--connect" or not args[1]:
+        print("alt_dem.py: usage: alt_dem.py --connect ENDPOINT (got %s)" % (" ".join(args) or "nothing"),
+              file=sys.stderr)
         sys.exit(2)
-    sys.exit(hfcp.run_participant(AltDem(), endpoint))
+    sys.exit(hfcp.run_participant(AltDem(), args[1]))

@@ -258,6 +258,54 @@ class Checks(unittest.TestCase):
                 self.assertEqual(os.listdir(d), [], cmd)
 
 
+class PlotRun(unittest.TestCase):
+    def plot(self, *args):
+        return run(["/usr/bin/python3", os.path.join(ROOT, "tools", "plot_run.py"), *args])
+
+    def test_a_run_gets_its_four_pictures_and_a_broken_one_a_clear_error(self):
+        with tempfile.TemporaryDirectory() as d:
+            good = os.path.join(d, "good")
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--set",
+                     "output.folder=" + good, "--set", "coupling.end_time=0.05"])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            p = self.plot(good)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            for name in ("fig3_displacement", "fig4_events", "fig5_pressure", "timeseries"):
+                with open(os.path.join(good, name + ".png"), "rb") as f:
+                    self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", name)
+            # Stopped before its first output: the DEM refuses a particle outside its walls.
+            early = os.path.join(d, "early")
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--set",
+                     "output.folder=" + early, "--set", "dem.particle=[{x=[0.5,30.0],r=0.1}]"])
+            self.assertNotEqual(p.returncode, 0)
+            p = self.plot(early)
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("dem.h5 has nothing to draw (a run stopped before its first output", p.stderr)
+            with open(os.path.join(good, "lbm.h5"), "r+b") as f:
+                f.truncate(os.path.getsize(os.path.join(good, "lbm.h5")) // 2)
+            p = self.plot(good)
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("lbm.h5 has nothing to draw", p.stderr)
+            for args, words in (([good, "--instants", "0"], "--instants: must be at least 1"),
+                                ([os.path.join(d, "none")], "is missing: is")):
+                p = self.plot(*args)
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn(words, p.stderr)
+
+
+class PythonDem(unittest.TestCase):
+    def test_a_bad_command_line_or_endpoint_exits_2_with_a_message(self):
+        alt_dem = os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")
+        for args, words in (([], "usage: alt_dem.py --connect ENDPOINT (got nothing)"),
+                            (["--connect"], "usage: alt_dem.py --connect ENDPOINT (got --connect)"),
+                            (["--connect", "foo://x"],
+                             "cannot connect to coupling endpoint 'foo://x'")):
+            p = run(["/usr/bin/python3", alt_dem, *args], timeout=30)
+            self.assertEqual(p.returncode, 2, (args, p.stderr))
+            self.assertIn(words, p.stderr)
+            self.assertNotIn("Traceback", p.stderr)
+
+
 class CoupledKeys(unittest.TestCase):
     def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
         for key in ("step_deadline", "connect_deadline"):

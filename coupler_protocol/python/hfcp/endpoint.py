@@ -17,7 +17,11 @@ class SolverEndpoint:
         self._sock = self._ctx.socket(zmq.DEALER)
         self._sock.setsockopt(zmq.LINGER, 1000)
         self._sock.setsockopt(zmq.ROUTING_ID, role.encode("ascii"))
-        self._sock.connect(endpoint)
+        try:
+            self._sock.connect(endpoint)
+        except zmq.ZMQError as e:
+            self.close()
+            raise ValueError("cannot connect to coupling endpoint %r: %s" % (endpoint, e)) from None
 
     def send(self, msg, timeout_ms=5000):
         self._sock.setsockopt(zmq.SNDTIMEO, timeout_ms)

@@ -76,8 +76,12 @@ class Participant:
 
 
 def run_participant(p, endpoint):
-    """Returns the exit code: 0 after FINISH, 1 on a failure, 2 for a bad case."""
-    ep = SolverEndpoint(endpoint, p.role)
+    """Returns the exit code: 0 after FINISH, 1 on a failure, 2 for a bad case or endpoint."""
+    try:
+        ep = SolverEndpoint(endpoint, p.role)
+    except ValueError as e:
+        print("%s participant: %s" % (p.role, e), file=sys.stderr)
+        return 2
     deadline_ms = 120000
     started = False
     windows = [0, 0]  # the windows configured, and the STEP due (they come 0, 1, ...)
