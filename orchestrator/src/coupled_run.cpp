@@ -567,7 +567,10 @@ void CoupledRun::abort(const std::string& reason) {
 
 int CoupledRun::run() {
   const auto t0 = Clock::now();
+  // Ctrl-C, or SIGTERM as a batch system sends it before it kills a job: both end the run after
+  // the window at hand, with a final output.
   auto previous = std::signal(SIGINT, on_interrupt);
+  auto previous_term = std::signal(SIGTERM, on_interrupt);
   int code = 0;
   try {
     start();
@@ -597,6 +600,7 @@ int CoupledRun::run() {
     code = 1;
   }
   std::signal(SIGINT, previous);
+  std::signal(SIGTERM, previous_term);
   timings_.total_s = seconds_since(t0);
   if (!opt_.check && window_ >= 0) {
     std::ostringstream table;

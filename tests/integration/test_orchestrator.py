@@ -252,19 +252,21 @@ class Faults(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(d, "dem.json")))
 
     def test_interrupt_writes_a_final_output_and_exits_cleanly(self):
-        with tempfile.TemporaryDirectory() as d:
-            case = write_case(d, dem="--sleep 0.05")
-            proc = subprocess.Popen([ORCHESTRATOR, case], stdout=subprocess.PIPE,
-                                    stderr=subprocess.PIPE, text=True)
-            time.sleep(2.0)
-            proc.send_signal(signal.SIGINT)
-            out, err = proc.communicate(timeout=20)
-            self.assertEqual(proc.returncode, 0, err)
-            self.assertIn("interrupted after window", out)
-            summary = load(d, "run", "run.json")
-            self.assertEqual(summary["status"], "interrupted")
-            self.assertLess(summary["windows_done"], 50)
-            self.assertEqual(load(d, "dem.json")["reason"], "interrupted")
+        # Ctrl-C, and SIGTERM as a batch system sends it before it kills a job.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            with tempfile.TemporaryDirectory() as d:
+                case = write_case(d, dem="--sleep 0.05")
+                proc = subprocess.Popen([ORCHESTRATOR, case], stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+                time.sleep(2.0)
+                proc.send_signal(sig)
+                out, err = proc.communicate(timeout=20)
+                self.assertEqual(proc.returncode, 0, (sig, err))
+                self.assertIn("interrupted after window", out)
+                summary = load(d, "run", "run.json")
+                self.assertEqual(summary["status"], "interrupted")
+                self.assertLess(summary["windows_done"], 50)
+                self.assertEqual(load(d, "dem.json")["reason"], "interrupted")
 
 
 class Attach(unittest.TestCase):
