@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iterator>
+#include <new>
 #include <random>
 #include <string>
 #include <vector>
@@ -249,9 +250,8 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   print(line + extra);
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
+// The benchmark itself; main turns a failed allocation into a message.
+int run(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
@@ -312,4 +312,15 @@ int main(int argc, char** argv) {
     if (wanted("porous_mask")) porous<double>(threads, true, o);
   }
   return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "lbm_bench: not enough memory for the lattices asked for (--size)\n");
+    return 1;
+  }
 }

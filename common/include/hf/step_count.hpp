@@ -9,11 +9,17 @@
 
 namespace hf {
 
-// Steps of dt to reach end_time (the last one may end past it). More than 1e12 steps, or a step
-// so small the count is not finite, is a usage error naming `where` (file and section): cast to
-// an integer such a count would overflow, and the run would do nothing.
+// Steps of dt to reach end_time (the last one may end past it). A step not positive and finite,
+// or more than 1e12 steps, is a usage error naming `where` (file and section): cast to an integer
+// such a count would overflow or be zero, and the run would do nothing.
 inline std::int64_t step_count(const std::string& where, double end_time, double dt) {
   constexpr double most = 1e12;
+  if (!(std::isfinite(dt) && dt > 0)) {
+    // An infinite critical step (no stiffness anywhere) would run no step at all.
+    std::ostringstream m;
+    m << where << " the time step comes out as " << dt << ", not a step a run can take";
+    throw UsageError(m.str());
+  }
   const double steps = std::ceil(end_time / dt - 1e-9);
   if (!(steps <= most)) {
     std::ostringstream m;
