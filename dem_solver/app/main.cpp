@@ -1,6 +1,7 @@
 // dem_solver CASE.toml [--set key=value] [--check] | --connect ENDPOINT | pack ...
 #include "dem_run.hpp"
 #include "hf/command_line.hpp"
+#include "hf/errors.hpp"
 #include "pack_command.hpp"
 
 int main(int argc, char** argv) {
@@ -19,7 +20,13 @@ int main(int argc, char** argv) {
         false,
         {"pack"}};
     const hf::CommandLine cl = hf::parse_command_line(argc, argv, spec);
-    if (cl.subcommand == "pack") return hf::dem::run_pack(cl.options);
+    if (cl.subcommand == "pack") {
+      if (!cl.positional.empty() || cl.check || !cl.overrides.empty() || !cl.connect.empty())
+        throw hf::UsageError("pack takes only its own options (--width ... --out FILE.h5), not " +
+                             (cl.positional.empty() ? std::string("--check, --set or --connect")
+                                                    : "'" + cl.positional[0] + "'"));
+      return hf::dem::run_pack(cl.options);
+    }
     if (!cl.connect.empty()) {
       hf::dem::DemParticipant participant;
       return hf::cp::run_participant(participant, {"dem", "dem_solver", hf::version_text(), ""},

@@ -214,6 +214,26 @@ class DemSolver(unittest.TestCase):
             self.assertEqual(p.returncode, 2)
             self.assertRegex(p.stderr, r"bad\.toml:\d+: \[dem\.contact\] damping unknown key")
 
+    def test_pack_refuses_what_it_cannot_take(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "p.h5")
+            base = [exe("dem_solver"), "pack", "--width", "10", "--height", "10", "--r-min", "0.3",
+                    "--r-max", "1", "--out", out]
+            for extra, words in [(["--seed", "-1"], "--seed -1 is not a whole number"),
+                                 (["--seed", "1.7"], "--seed 1.7 is not a whole number"),
+                                 (["--hole", "5,5,2xyz"], "--hole takes X,Y,R"),
+                                 (["--hole", "5,5,inf"], "--hole takes X,Y,R"),
+                                 (["--width", "12"], "--width given twice"),
+                                 (["--r-max", "inf"], "--r-max given twice"),
+                                 (["--size-exponent", "nan"], "--size-exponent nan is not a finite number"),
+                                 (["--hole", "5,5,100"], "no disc fits in the rectangle outside the hole"),
+                                 (["--check"], "pack takes only its own options"),
+                                 (["extra"], "not 'extra'")]:
+                p = run(base + extra)
+                self.assertEqual(p.returncode, 2, (extra, p.stderr))
+                self.assertIn(words, p.stderr, extra)
+                self.assertFalse(os.path.exists(out), extra)
+
     def test_pack_writes_a_packing_that_a_case_reads(self):
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "rock.h5")
