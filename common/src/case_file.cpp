@@ -48,7 +48,33 @@ std::string location_of(const toml::value& v, const std::string& file) {
   return file + ":" + std::to_string(loc.line());
 }
 
+// The TOML parser reads arrays and inline tables recursively, so text nested some thousands deep
+// overflows its stack; no case nests more than a few levels. Brackets and braces in strings and
+// comments do not count.
+void check_nesting(const std::string& text, const std::string& name) {
+  constexpr int most = 64;
+  int depth = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {
+      const std::string close(text.compare(i, 3, std::string(3, c)) == 0 ? 3 : 1, c);
+      for (i += close.size(); i < text.size() && text.compare(i, close.size(), close) != 0; ++i)
+        if (c == '"' && text[i] == '\\') ++i; // the escaped character may be a quote
+      i += close.size() - 1;
+    } else if (c == '[' || c == '{') {
+      if (++depth > most)
+        throw UsageError(name + ": arrays or inline tables nested more than " +
+                         std::to_string(most) + " deep");
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+}
+
 toml::value parse_text(const std::string& text, const std::string& name) {
+  check_nesting(text, name);
   std::istringstream in(text);
   try {
     return toml::parse(in, name);
@@ -75,6 +101,10 @@ void apply_override(toml::value& root, const std::string& spec) {
     throw UsageError("--set " + spec + ": expected section.key=value");
   const std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
   const std::string name = "--set " + spec;
+  // On two lines it could set keys of its own choosing besides `key`.
+  if (spec.find_first_of("\n\r") != std::string::npos)
+    throw UsageError(name + ": a --set must be on one line");
+  check_nesting(value, name);
   toml::value parsed;
   std::istringstream in(key + " = " + value);
   try {

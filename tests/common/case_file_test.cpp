@@ -135,3 +135,27 @@ TEST(CaseFile, FolderOrMissingFileRefused) {
   EXPECT_EQ(load_error(folder + "/no_such_case.toml"),
             folder + "/no_such_case.toml: cannot open the case file");
 }
+
+TEST(CaseFile, NestingTooDeepForTheParserRefused) {
+  const std::string deep = "[lbm]\nnx = 64\norigin = " + std::string(10000, '[') + "0.0" +
+                           std::string(10000, ']') + "\n";
+  EXPECT_EQ(error_of(deep), "case.toml: arrays or inline tables nested more than 64 deep");
+  const std::string braces = "[lbm]\nnx = 64\nx = " + std::string(100, '{') + "\n";
+  EXPECT_EQ(error_of(braces), "case.toml: arrays or inline tables nested more than 64 deep");
+  // Brackets in strings, comments and table headers are not nesting.
+  EXPECT_EQ(error_of("[lbm] # " + std::string(100, '[') +
+                     "\nnx = 64\ncollision = \"bgk\"\n"
+                     "[[lbm.disc]]\nradius = 1.0\n"),
+            "");
+  EXPECT_NE(error_of("[lbm]\nnx = 64\ncollision = '" + std::string(100, '[') + "'\n")
+                .find("is not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("[lbm]\nnx = 64\ncollision = \"\\\"" + std::string(100, '{') + "\"\n")
+                .find("is not one of"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[lbm]\nnx = 64\n", {"lbm.origin=" + std::string(100, '[')}),
+            "--set lbm.origin=" + std::string(100, '[') +
+                ": arrays or inline tables nested more than 64 deep");
+  EXPECT_EQ(error_of("[lbm]\nnx = 64\n", {"lbm.tau=0.9\n[dem]\nx = 1"}),
+            "--set lbm.tau=0.9\n[dem]\nx = 1: a --set must be on one line");
+}
