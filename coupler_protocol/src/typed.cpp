@@ -1,6 +1,10 @@
 #include "hf/cp/typed.hpp"
 #include "hf/cp/protocol_error.hpp"
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 namespace hf::cp {
 
 Message to_message(const Hello& h) {
@@ -29,8 +33,17 @@ Message to_message(const ParticleSet& p, const std::string& reason) {
 }
 
 ParticleSet particle_set_from(const Message& m) {
-  return ParticleSet{m.array<std::uint64_t>("id", 1), m.array<double>("radius", 1),
-                     m.array<double>("x", 2), m.array<double>("v", 2), m.array<double>("omega", 1)};
+  ParticleSet set{m.array<std::uint64_t>("id", 1), m.array<double>("radius", 1),
+                  m.array<double>("x", 2), m.array<double>("v", 2), m.array<double>("omega", 1)};
+  // Every later message names particles by their place in this set; ids name them to people,
+  // in outputs, and two particles with one id could not be told apart there.
+  std::vector<std::uint64_t> ids = set.id;
+  std::sort(ids.begin(), ids.end());
+  const auto twin = std::adjacent_find(ids.begin(), ids.end());
+  if (twin != ids.end())
+    throw ProtocolError(m.label() + ": particle id " + std::to_string(*twin) +
+                        " appears more than once");
+  return set;
 }
 
 Message to_message(const Kinematics& k, MessageType type, std::uint64_t window) {

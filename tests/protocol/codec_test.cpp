@@ -173,6 +173,20 @@ TEST(Refused, MissingArrayOrKeyIsNamed) {
   EXPECT_THROW(m.number("t"), ProtocolError);
 }
 
+TEST(Refused, ParticleIdsTwice) {
+  ParticleSet set{{4, 9, 4}, {1, 1, 1}, {0, 0, 1, 1, 2, 2}, {0, 0, 0, 0, 0, 0}, {0, 0, 0}};
+  const Message m = to_message(set, "initial");
+  try {
+    particle_set_from(m);
+    FAIL() << "two particles with id 4 accepted";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle id 4 appears more than once"), std::string::npos)
+        << e.what();
+  }
+  set.id = {4, 9, 5};
+  EXPECT_EQ(particle_set_from(to_message(set, "initial")).id, set.id);
+}
+
 TEST(Refused, MalformedMetadata) {
   EXPECT_THROW(decode_meta("novalue\n"), ProtocolError);
   EXPECT_THROW(decode_meta("k=bad \\x escape\n"), ProtocolError);
