@@ -21,6 +21,30 @@ import hfcp  # noqa: E402
 SAFETY = 0.8
 
 
+def number(table, key, where, default=None, low=None, open_low=False, high=None):
+    """table[key] as a finite float in [low, high] (low excluded with open_low); a bad or missing
+    value is a usage error naming `where` (file and section) and the key."""
+    value = table.get(key, default)
+    if value is None:
+        raise hfcp.UsageError("%s %s is missing" % (where, key))
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise hfcp.UsageError("%s %s = %r must be a finite number" % (where, key, value))
+    if low is not None and (value <= low if open_low else value < low):
+        raise hfcp.UsageError("%s %s = %r must be %s %g" % (
+            where, key, value, "above" if open_low else "at least", low))
+    if high is not None and value >= high:
+        raise hfcp.UsageError("%s %s = %r must be below %g" % (where, key, value, high))
+    return float(value)
+
+
+def pair(table, key, where, default=None):
+    """table[key] as two finite numbers, else a usage error naming the key."""
+    value = table.get(key, default)
+    if not isinstance(value, list) or len(value) != 2:
+        raise hfcp.UsageError("%s %s = %r must be two numbers [x, y]" % (where, key, value))
+    return np.array([number({key: v}, key, where) for v in value])
+
+
 class AltDem(hfcp.Participant):
     role = "dem"
     name = "alt_dem.py"
@@ -34,17 +58,22 @@ class AltDem(hfcp.Participant):
         particles = dem.get("particle", [])
         if not particles:
             raise hfcp.UsageError("%s: [dem] alt_dem.py needs [[dem.particle]] entries" % case_name)
-        rho = float(dem["density"])
-        self.g = np.array(dem.get("gravity", [0.0, 0.0]), dtype=float)
+        where = "%s: [dem]" % case_name
+        rho = number(dem, "density", where, low=0, open_low=True)
+        self.g = pair(dem, "gravity", where, [0.0, 0.0])
         contact = dem.get("contact", {})
-        self.kn = float(contact.get("kn", 0.0))
-        if self.kn <= 0:
-            raise hfcp.UsageError("%s: [dem.contact] kn must be positive for alt_dem.py" % case_name)
-        zeta = float(contact.get("damping_ratio", 0.0))
-        self.x = np.array([p["x"] for p in particles], dtype=float)
-        self.r = np.array([float(p["r"]) for p in particles])
-        self.v = np.array([p.get("v", [0.0, 0.0]) for p in particles], dtype=float)
-        self.omega = np.array([float(p.get("omega", 0.0)) for p in particles])
+        if not isinstance(contact, dict):
+            raise hfcp.UsageError("%s contact must be a table [dem.contact]" % where)
+        where_contact = "%s: [dem.contact]" % case_name
+        self.kn = number(contact, "kn", where_contact, 0.0, low=0, open_low=True)
+        zeta = number(contact, "damping_ratio", where_contact, 0.0, low=0, high=1)
+        if not isinstance(particles, list) or not all(isinstance(q, dict) for q in particles):
+            raise hfcp.UsageError("%s particle must be an array of tables [[dem.particle]]" % where)
+        where_particle = "%s: [[dem.particle]]" % case_name
+        self.x = np.array([pair(q, "x", where_particle) for q in particles])
+        self.r = np.array([number(q, "r", where_particle, low=0, open_low=True) for q in particles])
+        self.v = np.array([pair(q, "v", where_particle, [0.0, 0.0]) for q in particles])
+        self.omega = np.array([number(q, "omega", where_particle, 0.0) for q in particles])
         self.m = rho * math.pi * self.r ** 2
         self.inertia = 0.5 * self.m * self.r ** 2
         self.cn = 2 * zeta * np.sqrt(self.kn * self.m)
@@ -52,8 +81,11 @@ class AltDem(hfcp.Participant):
         for w in dem.get("wall", []):
             if w.get("mode", "fixed") != "fixed":
                 raise hfcp.UsageError("%s: alt_dem.py handles fixed walls only" % case_name)
-            n = np.array(w["normal"], dtype=float)
-            self.walls.append((np.array(w["point"], dtype=float), n / np.linalg.norm(n)))
+            where_wall = "%s: [[dem.wall]]" % case_name
+            n = pair(w, "normal", where_wall)
+            if not np.linalg.norm(n) > 0:
+                raise hfcp.UsageError("%s normal must not be zero" % where_wall)
+            self.walls.append((pair(w, "point", where_wall), n / np.linalg.norm(n)))
         self.fluid_f = np.zeros_like(self.x)
         self.fluid_t = np.zeros_like(self.r)
         self.steps = 0

@@ -333,6 +333,22 @@ class PythonDem(unittest.TestCase):
             self.assertNotIn("Traceback", p.stderr)
 
 
+class PythonDemCase(unittest.TestCase):
+    def test_bad_dem_values_are_refused_naming_the_key(self):
+        # They were Python exceptions (math domain error, KeyError) with exit code 1.
+        alt_dem = "/usr/bin/python3 " + os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")
+        for value, words in (("dem.density=-1", "[dem] density = -1 must be above 0"),
+                             ("dem.gravity=[1.0]", "[dem] gravity = [1.0] must be two numbers"),
+                             ("dem.particle=[{x=[0.5,2.0]}]", "[[dem.particle]] r is missing"),
+                             ("dem.contact.damping_ratio=1.5",
+                              "[dem.contact] damping_ratio = 1.5 must be below 1")):
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check", "--set",
+                     "coupling.dem_command=" + alt_dem, "--set", value])
+            self.assertEqual(p.returncode, 2, (value, p.stderr))
+            self.assertIn(words, p.stderr)
+            self.assertNotIn("Error:", p.stderr)
+
+
 class CoupledKeys(unittest.TestCase):
     def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
         for key in ("step_deadline", "connect_deadline"):
