@@ -225,6 +225,8 @@ DemCase read_dem_case(const CaseFile& c) {
   if (s.has_table("packing")) pk = read_packing(s.table("packing", packing_schema())), ++sources;
   if (s.has_table("lattice")) {
     const Section l = s.table("lattice", lattice_schema());
+    if (double(l.integer("nx")) * double(l.integer("ny")) > 1e7)
+      l.fail("nx", "times ny is more than the 1e7 discs a lattice may have");
     pk = triangular_lattice(int(l.integer("nx")), int(l.integer("ny")), l.real("radius"));
     ++sources;
   }

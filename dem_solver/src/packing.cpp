@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 #include <string>
 
 #include "hf/dem/neighbor_grid.hpp"
@@ -21,6 +22,14 @@ void PackingParams::validate() const {
   if (!(hole_radius >= 0.0)) throw UsageError("packing: hole_radius must be >= 0");
   if (max_failures < 1) throw UsageError("packing: max_failures must be >= 1");
   if (!(contact_tolerance >= 0.0)) throw UsageError("packing: contact_tolerance must be >= 0");
+  // Filling takes time and memory by the disc; discs of radius r_min alone bound their count.
+  const double most = width * height / (3.141592653589793 * r_min * r_min);
+  if (!(most <= 1e8)) {
+    std::ostringstream m;
+    m << "packing: r_min " << r_min << " in a " << width << " x " << height
+      << " rectangle allows up to " << most << " discs, more than the 1e8 a packing may have";
+    throw UsageError(m.str());
+  }
 }
 
 namespace {
