@@ -21,7 +21,11 @@ Placement plan_placement(const PlacementRequest& r) {
   Placement p;
   // Each solver waits while the other computes: OpenMP workers that spin between parallel regions
   // would take the cores the other solver needs (borehole_paper with closed pores, two LBM
-  // threads, unpinned: 68.6 s spinning, 54.8 s passive). A pinned LBM is the exception (below).
+  // threads, unpinned: 68.6 s spinning, 54.8 s passive), and a pinned LBM's workers, which cannot
+  // move, would spin against whatever else the machine runs: borehole_small pinned beside two
+  // busy loops, a window loop of 42.0 s with OpenMP's default wait against 14.8 s passive (16.6 s
+  // unpinned), while on a quiet machine the default wait gained about a tenth (4.84-5.40 s against
+  // 5.46-5.66 s).
   if (!r.user_wait_policy) p.dem_env = p.lbm_env = {"OMP_WAIT_POLICY=passive"};
   if (!r.launches) return p;
   std::string why;
@@ -48,10 +52,8 @@ Placement plan_placement(const PlacementRequest& r) {
   std::sort(p.lbm.begin() + 1, p.lbm.end());
   std::string places;
   for (const int c : p.lbm) places += (places.empty() ? "{" : ",{") + std::to_string(c) + "}";
-  // Its other threads have cores of their own, and OpenMP's default wait (a spin, then sleep)
-  // keeps them ready between a step's two parallel regions: borehole_small's LBM compute
-  // 2.82-3.12 s against 3.41-3.55 s passive (four runs each, in turn).
-  p.lbm_env = {"OMP_PLACES=" + places, "OMP_PROC_BIND=close"};
+  p.lbm_env.push_back("OMP_PLACES=" + places);
+  p.lbm_env.push_back("OMP_PROC_BIND=close");
   p.note = "orchestrator: the orchestrator, the DEM and the LBM's first thread on core " +
            std::to_string(p.message_core) + ", the LBM's other threads on " +
            (p.lbm.size() > 2 ? "cores " : "core ") + core_list(p.lbm, 1) +

@@ -118,9 +118,8 @@ class Placement(unittest.TestCase):
         self.assertIn("the LBM's first thread on core %d" % shared, out)
         # Every thread of the orchestrator, its ZeroMQ I/O thread among them, on that core too.
         self.assertEqual(dem["orchestrator_threads_cpus"], [str(shared)])
-        # The LBM's other threads on cores of their own keep OpenMP's default wait.
-        self.assertIsNone(lbm["omp_wait_policy"])
-        self.assertEqual(dem["omp_wait_policy"], "passive")
+        # Pinned, the LBM's workers wait passively as well: they cannot move off a busy core.
+        self.assertEqual((dem["omp_wait_policy"], lbm["omp_wait_policy"]), ("passive", "passive"))
 
     def test_the_claim_on_the_core_lasts_the_whole_run(self):
         with tempfile.TemporaryDirectory() as d:

@@ -19,7 +19,8 @@ TEST(Placement, SerialSharesTheFirstCoreGivenAndGivesTheLbmEveryCore) {
   const Placement p = plan_placement(request({7, 2, 5})); // 7 the least busy
   EXPECT_EQ(p.message_core, 7);
   EXPECT_EQ(p.lbm, std::vector<int>({7, 2, 5})); // the others in their order
-  EXPECT_EQ(p.lbm_env, std::vector<std::string>({"OMP_PLACES={7},{2},{5}", "OMP_PROC_BIND=close"}));
+  EXPECT_EQ(p.lbm_env, std::vector<std::string>({"OMP_WAIT_POLICY=passive",
+                                                 "OMP_PLACES={7},{2},{5}", "OMP_PROC_BIND=close"}));
   EXPECT_EQ(p.dem_env, std::vector<std::string>({"OMP_WAIT_POLICY=passive"}));
   EXPECT_NE(p.note.find("first thread on core 7, the LBM's other threads on cores 2 and 5"),
             std::string::npos)
