@@ -53,7 +53,7 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
   };
   bool started = false;
   std::int64_t windows = 0;      // from CONFIG steps
-  std::uint64_t next_window = 0; // the STEP due: windows come 0, 1, ... (PROTOCOL.md section 6)
+  std::uint64_t next_window = 0; // the STEP due: windows come 0, 1, ... (PROTOCOL.md section 7)
   // Reports the failure to the orchestrator and closes the output; finish() must not throw here.
   auto fail = [&](const std::string& reason, const std::string& kind, int code) {
     std::cerr << me << ": " << reason << "\n";
