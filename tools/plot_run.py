@@ -109,8 +109,11 @@ def fig_pressure(lbm, out, n):
 
 
 def fig_series(path, out):
+    """Draws the series to `out`; False, and nothing drawn, when it has no row yet."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
+    if not rows:
+        return False
     t = np.array([float(r["time"]) for r in rows])
     p = np.array([float(r["borehole_pressure"]) for r in rows])
     b = np.array([float(r["broken_bonds"]) for r in rows])
@@ -124,6 +127,7 @@ def fig_series(path, out):
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
+    return True
 
 
 def instant_count(text):
@@ -160,7 +164,13 @@ def main():
         return 1
     series = os.path.join(args.run, "series.csv")
     if os.path.exists(series):
-        fig_series(series, os.path.join(args.run, "timeseries.png"))
+        try:
+            if not fig_series(series, os.path.join(args.run, "timeseries.png")):
+                print("plot_run.py: %s has no row yet: no timeseries.png" % series)
+        except (KeyError, TypeError, ValueError) as e:
+            print("plot_run.py: %s is not a run's series (time, borehole_pressure, broken_bonds): "
+                  "%s" % (series, e), file=sys.stderr)
+            return 1
     print("plot_run.py: pictures written to %s" % args.run)
     return 0
 

@@ -335,6 +335,28 @@ class PlotRun(unittest.TestCase):
                 self.assertIn(words, p.stderr)
 
 
+class PlotRunSeries(unittest.TestCase):
+    def test_a_series_with_no_row_or_of_another_kind(self):
+        plot = os.path.join(ROOT, "tools", "plot_run.py")
+        with tempfile.TemporaryDirectory() as d:
+            folder = os.path.join(d, "run")
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--set",
+                     "output.folder=" + folder, "--set", "coupling.end_time=0.05"])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            series = os.path.join(folder, "series.csv")
+            with open(series) as f:
+                header = f.readline()
+            write(folder, "series.csv", header)  # a run stopped before its first window
+            p = run(["/usr/bin/python3", plot, folder])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertIn("series.csv has no row yet: no timeseries.png", p.stdout)
+            self.assertFalse(os.path.exists(os.path.join(folder, "timeseries.png")))
+            write(folder, "series.csv", "garbage\n1,2\n")  # it drew an empty picture, exit 0
+            p = run(["/usr/bin/python3", plot, folder])
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("series.csv is not a run's series", p.stderr)
+
+
 class PythonDem(unittest.TestCase):
     def test_a_bad_command_line_or_endpoint_exits_2_with_a_message(self):
         alt_dem = os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")
