@@ -120,19 +120,19 @@ public:
   void receive_particles(const cp::ParticleSet& set) override {
     first_particle_ = lat_->disc_count();
     const LatticeParams& p = case_.params;
+    std::vector<Disc> discs;
     for (std::size_t k = 0; k < set.size(); ++k) {
+      const Disc d = disc_of(set.x[2 * k], set.x[2 * k + 1], set.v[2 * k], set.v[2 * k + 1],
+                             set.omega[k], set.radius[k]);
       // A radius or place no disc of this lattice can have is a message at fault, not a state.
-      const double r = set.radius[k] / case_.units->dx();
-      const double x = case_.to_lattice_x(set.x[2 * k]), y = case_.to_lattice_y(set.x[2 * k + 1]);
-      if (!(r > 0 && r <= double(p.nx + p.ny)) || !(x >= 0.0 && x <= p.nx && y >= 0.0 && y <= p.ny))
+      if (!(d.radius > 0 && d.radius <= double(p.nx + p.ny)) || !on_lattice(d))
         throw cp::ProtocolError(
             "STATIC: particle " + std::to_string(k) + " of radius " +
             std::to_string(set.radius[k]) + " at (" + std::to_string(set.x[2 * k]) + ", " +
             std::to_string(set.x[2 * k + 1]) + ") is not a disc that fits on the lattice");
+      discs.push_back(d);
     }
-    for (std::size_t k = 0; k < set.size(); ++k)
-      lat_->add_disc(disc_of(set.x[2 * k], set.x[2 * k + 1], set.v[2 * k], set.v[2 * k + 1],
-                             set.omega[k], set.radius[k]));
+    for (const Disc& d : discs) lat_->add_disc(d);
     radius_ = set.radius;
     set_initial_state(*lat_, case_);
     if (case_.injection.mode != InjectionMode::None) lat_->set_injection(case_.injection);
@@ -209,7 +209,7 @@ private:
       return "particle " + std::to_string(i) + " at the start of window " + std::to_string(window) +
              " ";
     };
-    if (!(d.x >= 0.0 && d.x <= p.nx && d.y >= 0.0 && d.y <= p.ny))
+    if (!on_lattice(d))
       throw RunError(who() + "is at (" + std::to_string(case_.x0 + d.x * u.dx()) + ", " +
                      std::to_string(case_.y0 + d.y * u.dx()) +
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
@@ -222,6 +222,12 @@ private:
                      std::to_string(mach) + " on the lattice (limit " + std::to_string(p.max_mach) +
                      "): the fluid cannot follow it; lower the forces that drive it, or tau (a "
                      "shorter LBM step)");
+  }
+
+  // The centre within the lattice, its edges included (false for NaN).
+  bool on_lattice(const Disc& d) const {
+    const LatticeParams& p = case_.params;
+    return d.x >= 0.0 && d.x <= p.nx && d.y >= 0.0 && d.y <= p.ny;
   }
 
   Disc disc_of(double x, double y, double vx, double vy, double omega, double r) const {

@@ -84,7 +84,7 @@ def run_participant(p, endpoint):
         return 2
     deadline_ms = 120000
     started = False
-    windows = [0, 0]  # the windows configured, and the STEP due (they come 0, 1, ...)
+    windows = next_window = 0  # the windows configured, and the STEP due (they come 0, 1, ...)
     # PROTOCOL.md section 7: greeted -> configured -> started -> ready (windows may run).
     state = ["greeted"]
 
@@ -129,16 +129,16 @@ def run_participant(p, endpoint):
                 elif stage == "steps":
                     require("configured", m)
                     dt, t0 = m.number("dt"), m.number("t0")
-                    per_window, windows[0] = m.integer("steps_per_window"), m.integer("windows")
+                    per_window, windows = m.integer("steps_per_window"), m.integer("windows")
                     if not (math.isfinite(dt) and dt > 0):
                         raise ProtocolError("CONFIG steps: dt = %s is not a positive step" % m.text("dt"))
-                    if per_window < 1 or windows[0] < 1:
+                    if per_window < 1 or windows < 1:
                         raise ProtocolError("CONFIG steps: steps_per_window = %s and windows = %s "
                                             "must both be at least 1" % (
                                                 m.text("steps_per_window"), m.text("windows")))
                     if not math.isfinite(t0):
                         raise ProtocolError("CONFIG steps: t0 = %s is not a time" % m.text("t0"))
-                    p.set_steps(dt, per_window, windows[0], t0)
+                    p.set_steps(dt, per_window, windows, t0)
                     started = True
                     state[0] = "started"
                     ep.send(Message(CONFIG, reply=True, meta=meta))
@@ -154,10 +154,10 @@ def run_participant(p, endpoint):
                 ep.send(Message(STATIC, reply=True))
             elif m.type == STEP:
                 require("ready", m)
-                if m.window != windows[1] or m.window >= windows[0]:
+                if m.window != next_window or m.window >= windows:
                     raise ProtocolError("STEP for window %d where window %d of %d is due" % (
-                        m.window, windows[1], windows[0]))
-                windows[1] += 1
+                        m.window, next_window, windows))
+                next_window += 1
                 t0 = time.perf_counter()
                 r = p.step(m)
                 r.meta["compute_s"] = repr(time.perf_counter() - t0)
