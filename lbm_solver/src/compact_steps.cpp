@@ -42,6 +42,23 @@ inline bool threaded(std::size_t nf) {
 inline std::size_t part_first_block(std::size_t blocks, std::size_t i, int parts) {
   return blocks * i / static_cast<std::size_t>(parts);
 }
+// Whether the odd steps and the links gather and scatter (LatticeParams::indexed_access). On the
+// Intel Xeon the gathers and scatters were the faster (see odd_block); on the AMD EPYC (Zen 5)
+// scalar access was, as below, each binary alternating with the other (bench, one thread):
+// porous_mask 2.04 to 2.21 f against 3.06 to 3.94 with gathers and scatters for the odd steps
+// (gathers with scalar stores 2.92 to 3.77, scalar loads with scatters 2.99 to 3.94), and with
+// the links scalar too the packing 3.27 to 3.99 f against 3.70 to 5.01 (four pairs, pinned to
+// one core). The moving discs' link pass (moved_disc_links.hpp) keeps its lanes there: 0.25 to
+// 0.26 of the bulk rate against 0.11 to 0.14 scalar.
+inline bool use_gathers(IndexedAccess access) {
+#if defined(__AVX512F__)
+  return access == IndexedAccess::Gathers ||
+         (access == IndexedAccess::Auto && __builtin_cpu_is("intel"));
+#else
+  (void)access;
+  return false;
+#endif
+}
 } // namespace
 
 template <typename T> bool Lattice<T>::compact_eligible() const {
@@ -219,13 +236,14 @@ void add_pair_sums(double* pair, Vec512<T> f_in, Vec512<T> f_out, bool finite_on
 // its f_in slot, which no other link reads or writes (two links may read the same slot), so the
 // order does not matter. Bench porous, one thread, old and new binaries at once, one per core, six
 // pairs: 124.6 to 129.3 MLUPS, medians (as a pass before the step's blocks, whose slots were not
-// yet in the cache, the lanes had been no faster).
+// yet in the cache, the lanes had been no faster). Scalar where `gathers` is false.
 template <bool Odd, typename Links, typename T>
-void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1) {
+void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, std::int32_t u1,
+               bool gathers) {
 #if defined(__AVX512F__)
   using V = Vec512<T>;
   const auto all = typename V::Mask(~typename V::Mask(0));
-  for (; u1 - u0 >= V::lanes; u0 += V::lanes) {
+  for (; gathers && u1 - u0 >= V::lanes; u0 += V::lanes) {
     const auto at = static_cast<std::size_t>(u0);
     const V f_in = gather_lanes(V(T(0)), all, cl.in.data() + at, g);
     const V f_own = gather_lanes(V(T(0)), all, cl.own.data() + at, g);
@@ -238,6 +256,8 @@ void run_links(const Links& cl, T* g, double* pair, T* saved, std::int32_t u0, s
     add_pair_sums(pair + at, f_in, f_out, saved != nullptr);
     if (saved) f_in.storeu(saved + at);
   }
+#else
+  (void)gathers;
 #endif
   for (std::int32_t u = u0; u < u1; ++u) {
     const auto at = static_cast<std::size_t>(u);
@@ -274,6 +294,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   const std::int32_t* odd;
   std::size_t nf;
   CollisionCoefficients<T> c;
+  bool gathers; // use_gathers
   static constexpr auto block = static_cast<std::ptrdiff_t>(compact_block);
 
   // One step over every fluid node, block by block; returns the max |u|^2 and the count of bad
@@ -301,7 +322,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
       run_links<Odd>(cl, f, pair, static_cast<T*>(nullptr),
                      static_cast<std::int32_t>(cl.early * t / nt),
-                     static_cast<std::int32_t>(cl.early * (t + 1) / nt));
+                     static_cast<std::int32_t>(cl.early * (t + 1) / nt), gathers);
 #pragma omp barrier
       split.run([&](std::int64_t p0, std::int64_t p1) {
         for (auto part = p0; part < p1; ++part)
@@ -323,7 +344,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
         part_first_block(std::size_t(blocks), std::size_t(part) + 1, cl.parts));
     if (first)
       run_links<Odd>(cl, f, pair, static_cast<T*>(nullptr), cl.block_first[std::size_t(b0)],
-                     cl.block_first[std::size_t(b1)]);
+                     cl.block_first[std::size_t(b1)], gathers);
     for (auto b = b0; b < b1; ++b) {
       const std::ptrdiff_t k0 = b * block, k1 = std::min(n, k0 + block);
       if constexpr (Odd)
@@ -332,7 +353,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
         even_block(k0, k1, mu2, nbad);
       if (!last)
         run_links<!Odd>(cl, f, pair, saved, cl.block_first[std::size_t(b)],
-                        cl.block_first[std::size_t(b) + 1]);
+                        cl.block_first[std::size_t(b) + 1], gathers);
     }
   }
 
@@ -360,10 +381,10 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     bad += nbad;
   }
 
-  // Odd steps without AVX-512: the slots of nodes [k0, k0 + m) from the table into a buffer in
+  // Odd steps by scalar access: the slots of nodes [k0, k0 + m) from the table into a buffer in
   // L1, by scalar loads, kept scalar and out of line (the compiler would turn this loop into
   // gathers, which cost more on the AMD EPYC: 1.88 ms an odd step against 1.69, bench
-  // porous_mask, one thread, alternating runs).
+  // porous_mask, one thread, alternating runs, in a build without AVX-512).
   __attribute__((optimize("no-tree-vectorize"), noinline)) static void
   load_slots(const T* g, const std::int32_t* table, std::ptrdiff_t n, std::ptrdiff_t k0,
              std::ptrdiff_t m, T (&buf)[d2q9::q][block]) {
@@ -373,7 +394,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
       for (int a = 1; a < d2q9::q; ++a) buf[a][l] = g[table[(a - 1) * n + k0 + l]];
     }
   }
-  // Odd steps without AVX-512: each value of nodes [k0, k0 + m) but the rest leaves through the
+  // Odd steps by scalar access: each value of nodes [k0, k0 + m) but the rest leaves through the
   // slot its opposite came in by (in place, AA pattern), by scalar stores.
   __attribute__((optimize("no-tree-vectorize"), noinline)) static void
   store_slots(T* g, const std::int32_t* table, std::ptrdiff_t n, std::ptrdiff_t k0,
@@ -391,8 +412,10 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // 118 MLUPS, medians, with scatters for the stores), and so are the stores: scalar stores from
   // a buffer in L1 beat scatters (150 against 142 MLUPS, eight pairs) until the next vector's
   // gathers went before this vector's collision (below), then scatters beat them (187.9 against
-  // 181.2 MLUPS, six pairs). Flattened: left to itself the compiler calls the forced collision
-  // once per vector (121 against 110 MLUPS, the same way).
+  // 181.2 MLUPS, six pairs). Where gathers are not the faster (use_gathers), the slots go
+  // through a buffer in L1 by scalar loads and stores, the collision still in whole vectors.
+  // Flattened: left to itself the compiler calls the forced collision once per vector (121
+  // against 110 MLUPS, the same way).
   [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
                                   std::int64_t& bad) const {
     using namespace d2q9;
@@ -400,6 +423,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     const std::int32_t* const table = odd;
     const std::ptrdiff_t m = k1 - k0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
+    alignas(64) T buf[q][block];
 #if defined(__AVX512F__)
     using V = Vec512<T>;
     using Mask = typename V::Mask;
@@ -410,6 +434,24 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     auto live_at = [&](std::ptrdiff_t l) {
       return m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
     };
+    if (!gathers) {
+      load_slots(g, table, n, k0, m, buf);
+      for (std::ptrdiff_t l = 0; l < m; l += width) {
+        const Mask live = live_at(l);
+        V fx[q];
+        // A fluid at rest in the lanes past the last node.
+#pragma GCC unroll 9
+        for (int a = 0; a < q; ++a) fx[a] = V::load(&buf[a][l], live, V(w[a]));
+        collide_lanes<M>(fx, cv, live, mu2v, nbad);
+#pragma GCC unroll 9
+        for (int a = 0; a < q; ++a) fx[a].store(&buf[a][l]);
+      }
+      for (std::ptrdiff_t l = 0; l < m; ++l) g[k0 + l] = buf[0][l];
+      store_slots(g, table, n, k0, m, buf);
+      max_u2 = max_lane(mu2v);
+      bad += nbad;
+      return;
+    }
     // The next vector's slots are gathered before this vector's collision, so that their waits
     // on the cache overlap its arithmetic: in a profile of porous_mask the samples sat on the
     // instructions after the gathers and after the division that waits for them. No slot the
@@ -442,7 +484,6 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     }
     const T mu2 = max_lane(mu2v);
 #else
-    alignas(64) T buf[q][block];
     load_slots(g, table, n, k0, m, buf);
     T mu2 = max_u2;
     std::int64_t nbad = 0;
@@ -547,6 +588,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
         kernel.odd = c.odd.data();
         kernel.nf = nf;
         kernel.c = coefficients;
+        kernel.gathers = use_gathers(params_.indexed_access);
         kernel(c.links, c.links.pair.data(), c.links.saved.data(), threads(), parallel, s == 0,
                s + 1 == n, mu2, bad_nodes_);
       };

@@ -18,12 +18,18 @@ namespace {
 
 using namespace hf::lbm;
 
+// Both ways compact steps reach other nodes' slots, which must give the same values (in a build
+// without AVX-512 both are scalar).
+constexpr IndexedAccess both_accesses[] = {IndexedAccess::Gathers, IndexedAccess::Scalar};
+
 // A TRT lattice (96 x 80 unless told), periodic with a body force or in a box of walls at rest,
 // whose solid `place` puts down; in the box the fluid starts swirling.
 template <typename T, typename Place>
 Lattice<T> scene(bool compact, bool walled, Place&& place, int nx = 96, int ny = 80,
-                 int threads = 0, double max_mach = 0.3) {
+                 int threads = 0, double max_mach = 0.3,
+                 IndexedAccess access = IndexedAccess::Auto) {
   LatticeParams p;
+  p.indexed_access = access;
   p.nx = nx;
   p.ny = ny;
   p.threads = threads;
@@ -47,22 +53,26 @@ Lattice<T> scene(bool compact, bool walled, Place&& place, int nx = 96, int ny =
 }
 
 // A random packing of solid squares leaving about 40 % fluid (checked below).
-template <typename T> Lattice<T> porous(bool compact, bool walled) {
-  return scene<T>(compact, walled, [](Lattice<T>& lat) {
-    std::mt19937 rng(5);
-    std::uniform_int_distribution<int> x(0, lat.nx() - 1), y(0, lat.ny() - 1), size(1, 4);
-    for (int m = 0; m < 900; ++m) {
-      const int i0 = x(rng), j0 = y(rng), w = size(rng);
-      for (int j = j0; j < std::min(lat.ny(), j0 + w); ++j)
-        for (int i = i0; i < std::min(lat.nx(), i0 + w); ++i) lat.set_solid(i, j, true);
-    }
-  });
+template <typename T>
+Lattice<T> porous(bool compact, bool walled, IndexedAccess access = IndexedAccess::Auto) {
+  return scene<T>(
+      compact, walled,
+      [](Lattice<T>& lat) {
+        std::mt19937 rng(5);
+        std::uniform_int_distribution<int> x(0, lat.nx() - 1), y(0, lat.ny() - 1), size(1, 4);
+        for (int m = 0; m < 900; ++m) {
+          const int i0 = x(rng), j0 = y(rng), w = size(rng);
+          for (int j = j0; j < std::min(lat.ny(), j0 + w); ++j)
+            for (int i = i0; i < std::min(lat.nx(), i0 + w); ++i) lat.set_solid(i, j, true);
+        }
+      },
+      96, 80, 0, 0.3, access);
 }
 
 // A packing of fixed discs (curved walls, Yu et al. 2003 links) over about 40 % fluid.
 template <typename T>
 Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int threads = 0,
-                   double max_mach = 0.3) {
+                   double max_mach = 0.3, IndexedAccess access = IndexedAccess::Auto) {
   return scene<T>(
       compact, walled,
       [](Lattice<T>& lat) {
@@ -71,7 +81,7 @@ Lattice<T> packing(bool compact, bool walled, int nx = 96, int ny = 80, int thre
         while (double(lat.fluid_nodes()) / (lat.nx() * lat.ny()) > 0.4)
           lat.add_disc(Disc{x(rng), y(rng), 0, 0, 0, r(rng)});
       },
-      nx, ny, threads, max_mach);
+      nx, ny, threads, max_mach, access);
 }
 
 // The fluid nodes, the mass (read first, so from the compact array if the last call took compact
@@ -110,12 +120,15 @@ template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
 }
 
 template <typename T> void expect_same_with_mask(bool walled) {
-  Lattice<T> compact = porous<T>(true, walled);
-  Lattice<T> dense = porous<T>(false, walled);
-  const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
-  ASSERT_LT(fluid, 0.5) << "the scene must be eligible";
-  ASSERT_GT(fluid, 0.2);
-  expect_same(compact, dense);
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(access == IndexedAccess::Gathers ? "gathers" : "scalar");
+    Lattice<T> compact = porous<T>(true, walled, access);
+    Lattice<T> dense = porous<T>(false, walled);
+    const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
+    ASSERT_LT(fluid, 0.5) << "the scene must be eligible";
+    ASSERT_GT(fluid, 0.2);
+    expect_same(compact, dense);
+  }
 }
 
 TEST(CompactSteps, PeriodicPorousFlowIsBitForBitTheDenseOne) {
@@ -129,13 +142,16 @@ TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
 }
 
 template <typename T> void expect_same_with_discs(bool walled) {
-  Lattice<T> compact = packing<T>(true, walled);
-  Lattice<T> dense = packing<T>(false, walled);
-  ASSERT_GT(dense.disc_count(), 50);
-  expect_same(compact, dense);
-  int felt = 0;
-  for (int k = 0; k < dense.disc_count(); ++k) felt += dense.felt_fluid(k);
-  EXPECT_GT(felt, 20);
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(access == IndexedAccess::Gathers ? "gathers" : "scalar");
+    Lattice<T> compact = packing<T>(true, walled, 96, 80, 0, 0.3, access);
+    Lattice<T> dense = packing<T>(false, walled);
+    ASSERT_GT(dense.disc_count(), 50);
+    expect_same(compact, dense);
+    int felt = 0;
+    for (int k = 0; k < dense.disc_count(); ++k) felt += dense.felt_fluid(k);
+    EXPECT_GT(felt, 20);
+  }
 }
 
 TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
@@ -150,13 +166,15 @@ TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
 // the others; 384 x 256 at 40 % fluid is past the lattice's threshold for threads (2^15 nodes),
 // with parts of some 2 500 nodes on two threads and 1 600 on three.
 TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
-  for (int threads : {2, 3}) {
-    SCOPED_TRACE(threads);
-    Lattice<double> compact = packing<double>(true, false, 384, 256, threads);
-    Lattice<double> dense = packing<double>(false, false, 384, 256, threads);
-    ASSERT_GT(dense.fluid_nodes(), Lattice<double>::min_parallel_nodes);
-    expect_same(compact, dense);
-  }
+  for (int threads : {2, 3})
+    for (IndexedAccess access : both_accesses) {
+      SCOPED_TRACE(std::to_string(threads) +
+                   (access == IndexedAccess::Gathers ? " gathers" : " scalar"));
+      Lattice<double> compact = packing<double>(true, false, 384, 256, threads, 0.3, access);
+      Lattice<double> dense = packing<double>(false, false, 384, 256, threads);
+      ASSERT_GT(dense.fluid_nodes(), Lattice<double>::min_parallel_nodes);
+      expect_same(compact, dense);
+    }
 }
 
 TEST(CompactSteps, AWriteBetweenCallsReachesTheNextCall) {
@@ -309,58 +327,60 @@ TEST(CompactSteps, AStepThatStopsACallLeavesTheFluidOfTheDenseRows) {
   // forces must not keep), or the flow past a low Mach limit some steps in.
   enum class Bad { Fast, NaN, Later };
   for (const auto [nx, ny, threads] : {std::array<int, 3>{96, 80, 1}, {384, 256, 2}})
-    for (const Bad bad : {Bad::Fast, Bad::NaN, Bad::Later}) {
-      SCOPED_TRACE(std::to_string(threads) + " threads, case " + std::to_string(int(bad)));
-      auto stopped = [&](bool compact) {
-        // The body force of 1e-5 takes the flow past Mach 1e-4 in a few steps.
-        Lattice<double> lat =
-            packing<double>(compact, false, nx, ny, threads, bad == Bad::Later ? 1e-4 : 0.3);
-        lat.step(3);
-        // A node whose neighbours two nodes out are fluid: no link of the first step reads it.
-        auto open = [&](int i) {
-          for (int dj = -2; dj <= 2; ++dj)
-            for (int di = -2; di <= 2; ++di)
-              if (lat.kind(i + di, 40 + dj) != NodeKind::Fluid) return false;
-          return true;
+    for (const Bad bad : {Bad::Fast, Bad::NaN, Bad::Later})
+      for (IndexedAccess access : both_accesses) {
+        SCOPED_TRACE(std::to_string(threads) + " threads, case " + std::to_string(int(bad)) +
+                     (access == IndexedAccess::Gathers ? ", gathers" : ", scalar"));
+        auto stopped = [&](bool compact) {
+          // The body force of 1e-5 takes the flow past Mach 1e-4 in a few steps.
+          Lattice<double> lat = packing<double>(compact, false, nx, ny, threads,
+                                                bad == Bad::Later ? 1e-4 : 0.3, access);
+          lat.step(3);
+          // A node whose neighbours two nodes out are fluid: no link of the first step reads it.
+          auto open = [&](int i) {
+            for (int dj = -2; dj <= 2; ++dj)
+              for (int di = -2; di <= 2; ++di)
+                if (lat.kind(i + di, 40 + dj) != NodeKind::Fluid) return false;
+            return true;
+          };
+          int i = 2;
+          while (!open(i)) ++i;
+          if (bad == Bad::Fast) lat.set_node_equilibrium(i, 40, 1.0, 0.45, 0.0); // Mach 0.78
+          if (bad == Bad::NaN)
+            lat.set_node_equilibrium(i, 40, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+          std::string error = "no error";
+          try {
+            lat.step(50);
+          } catch (const hf::RunError& e) {
+            error = e.what();
+          }
+          EXPECT_EQ(lat.stepped_compact(), compact);
+          return std::pair{std::move(lat), error};
         };
-        int i = 2;
-        while (!open(i)) ++i;
-        if (bad == Bad::Fast) lat.set_node_equilibrium(i, 40, 1.0, 0.45, 0.0); // Mach 0.78
-        if (bad == Bad::NaN)
-          lat.set_node_equilibrium(i, 40, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
-        std::string error = "no error";
-        try {
-          lat.step(50);
-        } catch (const hf::RunError& e) {
-          error = e.what();
+        auto [compact, compact_error] = stopped(true);
+        auto [rows, rows_error] = stopped(false);
+        EXPECT_NE(compact_error.find(bad == Bad::Later ? "lbm: unstable at step"
+                                                       : "lbm: unstable at step 4:"),
+                  std::string::npos)
+            << compact_error;
+        EXPECT_EQ(bad == Bad::Later, compact_error.find("at step 4:") == std::string::npos)
+            << "the later case must stop some steps in";
+        EXPECT_EQ(compact_error, rows_error);
+        if (bad != Bad::NaN) expect_same_fluid(compact, rows);
+        EXPECT_EQ(compact.force_steps(), rows.force_steps());
+        // The sums lose what the stopped step added to them to round-off; a NaN it met is not kept.
+        double scale = 0.0;
+        for (int k = 0; k < rows.disc_count(); ++k) {
+          ASSERT_TRUE(std::isfinite(rows.force(k)[0]) && std::isfinite(rows.force(k)[1])) << k;
+          scale = std::max({scale, std::abs(rows.force(k)[0]), std::abs(rows.force(k)[1])});
         }
-        EXPECT_EQ(lat.stepped_compact(), compact);
-        return std::pair{std::move(lat), error};
-      };
-      auto [compact, compact_error] = stopped(true);
-      auto [rows, rows_error] = stopped(false);
-      EXPECT_NE(compact_error.find(bad == Bad::Later ? "lbm: unstable at step"
-                                                     : "lbm: unstable at step 4:"),
-                std::string::npos)
-          << compact_error;
-      EXPECT_EQ(bad == Bad::Later, compact_error.find("at step 4:") == std::string::npos)
-          << "the later case must stop some steps in";
-      EXPECT_EQ(compact_error, rows_error);
-      if (bad != Bad::NaN) expect_same_fluid(compact, rows);
-      EXPECT_EQ(compact.force_steps(), rows.force_steps());
-      // The sums lose what the stopped step added to them to round-off; a NaN it met is not kept.
-      double scale = 0.0;
-      for (int k = 0; k < rows.disc_count(); ++k) {
-        ASSERT_TRUE(std::isfinite(rows.force(k)[0]) && std::isfinite(rows.force(k)[1])) << k;
-        scale = std::max({scale, std::abs(rows.force(k)[0]), std::abs(rows.force(k)[1])});
+        ASSERT_GT(scale, 0.0);
+        for (int k = 0; k < rows.disc_count(); ++k) {
+          EXPECT_NEAR(compact.force(k)[0], rows.force(k)[0], 1e-12 * scale) << k;
+          EXPECT_NEAR(compact.force(k)[1], rows.force(k)[1], 1e-12 * scale) << k;
+          EXPECT_NEAR(compact.torque(k), rows.torque(k), 1e-12 * scale * nx) << k;
+        }
       }
-      ASSERT_GT(scale, 0.0);
-      for (int k = 0; k < rows.disc_count(); ++k) {
-        EXPECT_NEAR(compact.force(k)[0], rows.force(k)[0], 1e-12 * scale) << k;
-        EXPECT_NEAR(compact.force(k)[1], rows.force(k)[1], 1e-12 * scale) << k;
-        EXPECT_NEAR(compact.torque(k), rows.torque(k), 1e-12 * scale * nx) << k;
-      }
-    }
 }
 
 TEST(CompactSteps, ADiscThatMovesGoesBackToDenseRows) {

@@ -10,6 +10,12 @@ namespace hf::lbm {
 // The closed set of collision operators.
 enum class Collision : std::uint8_t { Bgk, Trt };
 
+// How compact steps reach the slots of other nodes (the odd steps' table, the disc links) in an
+// AVX-512 build: by gathers and scatters, or by scalar loads and stores through a buffer in L1.
+// The values are the same bit for bit. Auto takes gathers on Intel, scalar access elsewhere:
+// each was the faster on the machines measured (compact_steps.cpp).
+enum class IndexedAccess : std::uint8_t { Auto, Gathers, Scalar };
+
 struct LatticeParams {
   int nx = 0;
   int ny = 0;
@@ -31,6 +37,7 @@ struct LatticeParams {
   // the lattice is fluid (compact_steps.cpp); the same populations bit for bit, faster in porous
   // scenes. False keeps the dense rows.
   bool compact_steps = true;
+  IndexedAccess indexed_access = IndexedAccess::Auto;
   double pore_wake = 0.01;
 };
 
