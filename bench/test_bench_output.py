@@ -91,8 +91,27 @@ class LbmBenchOptions(unittest.TestCase):
         self.assertEqual([(r["case"], r["threads"], r["nx"]) for r in rows],
                          [("porous_mask", 1, 64)])
 
+    def test_access_is_the_one_asked_for_and_auto_one_of_the_two(self):
+        got = {}
+        for access in ("auto", "gathers", "scalar"):
+            p = bench("--quick", "--size", "64", "--only", "porous", "--threads", "1",
+                      "--access", access)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            rows = [json.loads(line) for line in p.stdout.splitlines()]
+            self.assertEqual(len(rows), 1, rows)
+            got[access] = rows[0]["access"]
+        self.assertIn(got["auto"], ("gathers", "scalar"))
+        self.assertIn(got["gathers"], ("gathers", "scalar"))
+        self.assertEqual(got["scalar"], "scalar")
+        # Gathers need AVX-512, which a build for a machine without it cannot have (a build
+        # without -march=native has none either).
+        with open("/proc/cpuinfo") as cpu:
+            if " avx512f" not in cpu.read():
+                self.assertEqual(got["gathers"], "scalar")
+
     def test_usage_errors_exit_2_naming_the_option(self):
         for args, words in [(["--only", "cavities"], "--only takes cavity"),
+                            (["--access", "fast"], "--access takes auto, gathers or scalar"),
                             (["--size", "10"], "--size needs a whole number of at least 64"),
                             (["--threads", "0"], "--threads needs a whole number of at least 1"),
                             (["--threads", "4096"], "--threads 4096 is more than"),

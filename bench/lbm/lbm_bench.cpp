@@ -33,6 +33,8 @@ struct Options {
   int threads = 0;  // run only this thread count (any up to OpenMP's); 1 and 2 when 0
   int size = 0; // cavity: only this lattice size (1024 and 4096 when 0); moving_discs: this size
                 // with the same density of discs; porous scenes: this size (1024 when 0)
+  // How the porous scenes' compact steps reach other nodes' slots (LatticeParams::indexed_access).
+  IndexedAccess access = IndexedAccess::Auto;
 };
 
 double median(std::vector<double> v) {
@@ -217,6 +219,7 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   const int n = o.size > 0 ? o.size : 1024;
   LatticeParams p = bulk_params(n, threads);
   p.body_force = {1e-6, 0.0};
+  p.indexed_access = o.access;
   Lattice<T> full(p);
   Lattice<T> lat(p);
   std::mt19937 rng(11);
@@ -242,11 +245,11 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   // Cost of a step relative to a full step: (fluid nodes / fluid rate) / (all nodes / full rate).
   const double cost = f / rates.fraction;
   std::string line = common(mask ? "porous_mask" : "porous", precision<T>(), threads, n, n, rates);
-  char extra[160];
+  char extra[200];
   std::snprintf(extra, sizeof extra,
                 ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "
-                "\"cost_over_fluid_fraction\": %.2f",
-                mask ? 0 : discs, f, cost, cost / f);
+                "\"cost_over_fluid_fraction\": %.2f, \"access\": \"%s\"",
+                mask ? 0 : discs, f, cost, cost / f, uses_gathers(o.access) ? "gathers" : "scalar");
   print(line + extra);
 }
 
@@ -273,12 +276,24 @@ int run(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--size") == 0 && i + 1 < argc) {
       // Below 64 nodes a side the moving discs' scene has no room for its discs.
       o.size = hf::bench::count_argument("lbm_bench", "--size", argv[++i], 64);
+    } else if (std::strcmp(argv[i], "--access") == 0 && i + 1 < argc) {
+      const std::string access = argv[++i];
+      if (access == "gathers")
+        o.access = IndexedAccess::Gathers;
+      else if (access == "scalar")
+        o.access = IndexedAccess::Scalar;
+      else if (access != "auto") {
+        std::fprintf(stderr, "lbm_bench: --access takes auto, gathers or scalar, got '%s'\n",
+                     access.c_str());
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--help") == 0) {
       std::printf(
           "usage: lbm_bench [--quick] [--only cavity|moving_discs|porous|porous_mask] "
-          "[--threads N] "
-          "[--size N]\n  one JSON object per line: case, precision, threads, nx, ny, mlups, "
-          "ceiling_mlups, fraction\n");
+          "[--threads N] [--size N] [--access auto|gathers|scalar]\n"
+          "  one JSON object per line: case, precision, threads, nx, ny, mlups, ceiling_mlups, "
+          "fraction\n  --access: how the porous scenes' compact steps reach other nodes' slots "
+          "(auto: gathers on Intel, scalar elsewhere)\n");
       return 0;
     } else {
       std::fprintf(stderr, "lbm_bench: unknown argument '%s' (try --help)\n", argv[i]);

@@ -42,15 +42,16 @@ inline bool threaded(std::size_t nf) {
 inline std::size_t part_first_block(std::size_t blocks, std::size_t i, int parts) {
   return blocks * i / static_cast<std::size_t>(parts);
 }
-// Whether the odd steps and the links gather and scatter (LatticeParams::indexed_access). On the
-// Intel Xeon the gathers and scatters were the faster (see odd_block); on the AMD EPYC (Zen 5)
-// scalar access was, as below, each binary alternating with the other (bench, one thread):
-// porous_mask 2.04 to 2.21 f against 3.06 to 3.94 with gathers and scatters for the odd steps
-// (gathers with scalar stores 2.92 to 3.77, scalar loads with scatters 2.99 to 3.94), and with
-// the links scalar too the packing 3.27 to 3.99 f against 3.70 to 5.01 (four pairs, pinned to
-// one core). The moving discs' link pass (moved_disc_links.hpp) keeps its lanes there: 0.25 to
-// 0.26 of the bulk rate against 0.11 to 0.14 scalar.
-inline bool use_gathers(IndexedAccess access) {
+} // namespace
+
+// On the Intel Xeon the gathers and scatters were the faster (see odd_block); on the AMD EPYC
+// (Zen 5) scalar access was, the ways in turn (bench, one thread, two rounds): porous_mask 2.21
+// and 2.04 f against 3.06 and 3.94 with gathers and scatters for the odd steps (gathers with
+// scalar stores 3.77 and 2.92, scalar loads with scatters 2.99 and 2.20), and with the links
+// scalar too the packing 3.27 to 3.99 f against 3.70 to 5.01 (four pairs, pinned to one core).
+// The moving discs' link pass (moved_disc_links.hpp) keeps its lanes there: 0.25 to 0.26 of the
+// bulk rate against 0.11 to 0.14 scalar.
+bool uses_gathers(IndexedAccess access) {
 #if defined(__AVX512F__)
   return access == IndexedAccess::Gathers ||
          (access == IndexedAccess::Auto && __builtin_cpu_is("intel"));
@@ -59,7 +60,6 @@ inline bool use_gathers(IndexedAccess access) {
   return false;
 #endif
 }
-} // namespace
 
 template <typename T> bool Lattice<T>::compact_eligible() const {
   // Closed pores change which nodes are fluid as they open.
@@ -294,7 +294,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   const std::int32_t* odd;
   std::size_t nf;
   CollisionCoefficients<T> c;
-  bool gathers; // use_gathers
+  bool gathers; // uses_gathers
   static constexpr auto block = static_cast<std::ptrdiff_t>(compact_block);
 
   // One step over every fluid node, block by block; returns the max |u|^2 and the count of bad
@@ -412,7 +412,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // 118 MLUPS, medians, with scatters for the stores), and so are the stores: scalar stores from
   // a buffer in L1 beat scatters (150 against 142 MLUPS, eight pairs) until the next vector's
   // gathers went before this vector's collision (below), then scatters beat them (187.9 against
-  // 181.2 MLUPS, six pairs). Where gathers are not the faster (use_gathers), the slots go
+  // 181.2 MLUPS, six pairs). Where gathers are not the faster (uses_gathers), the slots go
   // through a buffer in L1 by scalar loads and stores, the collision still in whole vectors.
   // Flattened: left to itself the compiler calls the forced collision once per vector (121
   // against 110 MLUPS, the same way).
@@ -588,7 +588,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
         kernel.odd = c.odd.data();
         kernel.nf = nf;
         kernel.c = coefficients;
-        kernel.gathers = use_gathers(params_.indexed_access);
+        kernel.gathers = uses_gathers(params_.indexed_access);
         kernel(c.links, c.links.pair.data(), c.links.saved.data(), threads(), parallel, s == 0,
                s + 1 == n, mu2, bad_nodes_);
       };

@@ -25,6 +25,10 @@ struct Health {
   double max_mach = 0.0; // max |u| / c_s over the fluid nodes
 };
 
+// Whether compact steps with this setting gather and scatter, in this build on this machine
+// (LatticeParams::indexed_access; compact_steps.cpp).
+bool uses_gathers(IndexedAccess access);
+
 template <typename T> class Lattice {
 public:
   // Below these sizes a loop runs on one thread: on a shared machine a parallel region costs more
