@@ -74,6 +74,7 @@ class LbmBench(unittest.TestCase):
             f = r["fluid_fraction"]
             self.assertTrue(0.1 < f <= 0.2, r)
             self.assertEqual(r["discs"] == 0, r["case"] == "porous_mask", r)
+            self.assertIn(r["access"], ("gathers", "scalar"), r)  # compact steps, not dense rows
             # fraction, fluid_fraction and step_cost_vs_full are printed to three decimals and
             # cost_over_fluid_fraction to two: each quotient may be off by its own rounding and
             # by what the rounding of its two operands carries into it.
@@ -100,14 +101,18 @@ class LbmBenchOptions(unittest.TestCase):
             rows = [json.loads(line) for line in p.stdout.splitlines()]
             self.assertEqual(len(rows), 1, rows)
             got[access] = rows[0]["access"]
-        self.assertIn(got["auto"], ("gathers", "scalar"))
-        self.assertIn(got["gathers"], ("gathers", "scalar"))
         self.assertEqual(got["scalar"], "scalar")
-        # Gathers need AVX-512, which a build for a machine without it cannot have (a build
-        # without -march=native has none either).
+        # Gathers need an AVX-512 build, which cannot run on a machine without AVX-512; where
+        # the build gathers, auto takes the gathers on Intel alone.
         with open("/proc/cpuinfo") as cpu:
-            if " avx512f" not in cpu.read():
-                self.assertEqual(got["gathers"], "scalar")
+            info = cpu.read()
+        if " avx512f" not in info:
+            self.assertEqual(got["gathers"], "scalar")
+        if got["gathers"] == "gathers":
+            self.assertEqual(got["auto"], "gathers" if "GenuineIntel" in info else "scalar")
+        else:
+            self.assertEqual(got["gathers"], "scalar")
+            self.assertEqual(got["auto"], "scalar")
 
     def test_usage_errors_exit_2_naming_the_option(self):
         for args, words in [(["--only", "cavities"], "--only takes cavity"),

@@ -249,7 +249,10 @@ template <typename T> void porous(int threads, bool mask, const Options& o) {
   std::snprintf(extra, sizeof extra,
                 ", \"discs\": %d, \"fluid_fraction\": %.3f, \"step_cost_vs_full\": %.3f, "
                 "\"cost_over_fluid_fraction\": %.2f, \"access\": \"%s\"",
-                mask ? 0 : discs, f, cost, cost / f, uses_gathers(o.access) ? "gathers" : "scalar");
+                mask ? 0 : discs, f, cost, cost / f,
+                !lat.stepped_compact()   ? "dense rows"
+                : uses_gathers(o.access) ? "gathers"
+                                         : "scalar");
   print(line + extra);
 }
 
@@ -293,7 +296,7 @@ int run(int argc, char** argv) {
           "[--threads N] [--size N] [--access auto|gathers|scalar]\n"
           "  one JSON object per line: case, precision, threads, nx, ny, mlups, ceiling_mlups, "
           "fraction\n  --access: how the porous scenes' compact steps reach other nodes' slots "
-          "(auto: gathers on Intel, scalar elsewhere)\n");
+          "(auto: gathers on Intel in an AVX-512 build, scalar otherwise)\n");
       return 0;
     } else {
       std::fprintf(stderr, "lbm_bench: unknown argument '%s' (try --help)\n", argv[i]);

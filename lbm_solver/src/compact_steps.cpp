@@ -80,7 +80,8 @@ template <typename T> bool Lattice<T>::compact_eligible() const {
   // The slots are 32-bit indices (as the gathers take them).
   if (double(d2q9::q) * double(active_nodes_) >= double(std::numeric_limits<std::int32_t>::max()))
     return false;
-  // Odd steps gather and scatter: above about half fluid the dense rows cost less.
+  // Odd steps go through a table: above about half fluid the dense rows cost less (measured on
+  // the Intel Xeon, with gathers and scatters).
   return double(active_nodes_) <= max_compact_fraction * double(nx_) * double(ny_);
 }
 

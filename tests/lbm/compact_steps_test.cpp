@@ -21,6 +21,9 @@ using namespace hf::lbm;
 // Both ways compact steps reach other nodes' slots, which must give the same values (in a build
 // without AVX-512 both are scalar).
 constexpr IndexedAccess both_accesses[] = {IndexedAccess::Gathers, IndexedAccess::Scalar};
+const char* name(IndexedAccess access) {
+  return access == IndexedAccess::Gathers ? "gathers" : "scalar";
+}
 
 // A TRT lattice (96 x 80 unless told), periodic with a body force or in a box of walls at rest,
 // whose solid `place` puts down; in the box the fluid starts swirling.
@@ -107,6 +110,9 @@ template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
     ASSERT_TRUE(compact.stepped_compact());
     ASSERT_FALSE(dense.stepped_compact());
     ASSERT_NO_FATAL_FAILURE(expect_same_fluid(compact, dense));
+    // The calls end in both AA phases, so both steps' largest speeds are compared.
+    ASSERT_EQ(compact.health().max_mach, dense.health().max_mach)
+        << "after " << compact.time_step();
     for (int k = 0; k < dense.disc_count(); ++k) {
       ASSERT_EQ(compact.felt_fluid(k), dense.felt_fluid(k)) << "disc " << k;
       ASSERT_EQ(compact.force(k), dense.force(k)) << "disc " << k;
@@ -121,7 +127,7 @@ template <typename T> void expect_same(Lattice<T>& compact, Lattice<T>& dense) {
 
 template <typename T> void expect_same_with_mask(bool walled) {
   for (IndexedAccess access : both_accesses) {
-    SCOPED_TRACE(access == IndexedAccess::Gathers ? "gathers" : "scalar");
+    SCOPED_TRACE(name(access));
     Lattice<T> compact = porous<T>(true, walled, access);
     Lattice<T> dense = porous<T>(false, walled);
     const double fluid = double(dense.fluid_nodes()) / (96.0 * 80.0);
@@ -143,7 +149,7 @@ TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
 
 template <typename T> void expect_same_with_discs(bool walled) {
   for (IndexedAccess access : both_accesses) {
-    SCOPED_TRACE(access == IndexedAccess::Gathers ? "gathers" : "scalar");
+    SCOPED_TRACE(name(access));
     Lattice<T> compact = packing<T>(true, walled, 96, 80, 0, 0.3, access);
     Lattice<T> dense = packing<T>(false, walled);
     ASSERT_GT(dense.disc_count(), 50);
@@ -168,8 +174,7 @@ TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
 TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
   for (int threads : {2, 3})
     for (IndexedAccess access : both_accesses) {
-      SCOPED_TRACE(std::to_string(threads) +
-                   (access == IndexedAccess::Gathers ? " gathers" : " scalar"));
+      SCOPED_TRACE(std::to_string(threads) + " " + name(access));
       Lattice<double> compact = packing<double>(true, false, 384, 256, threads, 0.3, access);
       Lattice<double> dense = packing<double>(false, false, 384, 256, threads);
       ASSERT_GT(dense.fluid_nodes(), Lattice<double>::min_parallel_nodes);
@@ -182,40 +187,46 @@ TEST(CompactSteps, AWriteBetweenCallsReachesTheNextCall) {
   // writes to the lattice; a node set between calls must be stepped from its new value.
   // A solid mask: setting a node keeps the compact lists (with discs, looking for closed pores
   // rebuilds their links, and the lists with them).
-  Lattice<double> compact = porous<double>(true, false);
-  Lattice<double> dense = porous<double>(false, false);
-  compact.step(3);
-  dense.step(3);
-  int set = 0;
-  for (int i = 0; i < dense.nx() && set < 5; ++i)
-    if (dense.kind(i, 40) == NodeKind::Fluid) {
-      compact.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
-      dense.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
-      ++set;
-    }
-  ASSERT_EQ(set, 5);
-  expect_same(compact, dense);
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(name(access));
+    Lattice<double> compact = porous<double>(true, false, access);
+    Lattice<double> dense = porous<double>(false, false);
+    compact.step(3);
+    dense.step(3);
+    int set = 0;
+    for (int i = 0; i < dense.nx() && set < 5; ++i)
+      if (dense.kind(i, 40) == NodeKind::Fluid) {
+        compact.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
+        dense.set_node_equilibrium(i, 40, 1.02, 0.03, -0.01);
+        ++set;
+      }
+    ASSERT_EQ(set, 5);
+    expect_same(compact, dense);
+  }
 }
 
 TEST(CompactSteps, TheMassAfterACallIsTheDenseOneBitForBit) {
   // Compact steps leave their populations in their own array until something reads the dense
   // one; total_mass() adds them up there, in the dense sum's order, after calls that end in
   // either phase of the AA pattern.
-  Lattice<double> compact = porous<double>(true, false);
-  Lattice<double> dense = porous<double>(false, false);
-  for (int n : {1, 2, 1, 3}) {
-    compact.step(n);
-    dense.step(n);
-    ASSERT_TRUE(compact.stepped_compact());
-    ASSERT_EQ(compact.total_mass(), dense.total_mass()) << "after " << compact.time_step();
-  }
-  Lattice<float> packed = packing<float>(true, true);
-  Lattice<float> rows = packing<float>(false, true);
-  for (int n : {3, 1}) {
-    packed.step(n);
-    rows.step(n);
-    ASSERT_TRUE(packed.stepped_compact());
-    ASSERT_EQ(packed.total_mass(), rows.total_mass()) << "after " << packed.time_step();
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(name(access));
+    Lattice<double> compact = porous<double>(true, false, access);
+    Lattice<double> dense = porous<double>(false, false);
+    for (int n : {1, 2, 1, 3}) {
+      compact.step(n);
+      dense.step(n);
+      ASSERT_TRUE(compact.stepped_compact());
+      ASSERT_EQ(compact.total_mass(), dense.total_mass()) << "after " << compact.time_step();
+    }
+    Lattice<float> packed = packing<float>(true, true, 96, 80, 0, 0.3, access);
+    Lattice<float> rows = packing<float>(false, true);
+    for (int n : {3, 1}) {
+      packed.step(n);
+      rows.step(n);
+      ASSERT_TRUE(packed.stepped_compact());
+      ASSERT_EQ(packed.total_mass(), rows.total_mass()) << "after " << packed.time_step();
+    }
   }
 }
 
@@ -223,99 +234,115 @@ TEST(CompactSteps, AGeometryChangeBetweenCallsStartsFromTheLatestFluid) {
   // Between calls the fluid is in the compact array alone; a new solid node, a side turned to a
   // wall, a new disc, a disc at rest given a new radius, or one moved, makes the next call build
   // new lists (or take dense steps), from the fluid as the last call left it.
-  Lattice<double> compact = porous<double>(true, false);
-  Lattice<double> dense = porous<double>(false, false);
-  for (Lattice<double>* lat : {&compact, &dense}) {
-    lat->step(3);
-    for (int i = 10; i < 20; ++i) lat->set_solid(i, 41, true);
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(name(access));
+    Lattice<double> compact = porous<double>(true, false, access);
+    Lattice<double> dense = porous<double>(false, false);
+    for (Lattice<double>* lat : {&compact, &dense}) {
+      lat->step(3);
+      for (int i = 10; i < 20; ++i) lat->set_solid(i, 41, true);
+    }
+    expect_same(compact, dense);
+    for (Lattice<double>* lat : {&compact, &dense}) {
+      lat->step(2);
+      lat->set_boundary(Side::Top, {BoundaryKind::Wall});
+    }
+    expect_same(compact, dense);
+    Lattice<double> discs = packing<double>(true, false, 96, 80, 0, 0.3, access);
+    Lattice<double> rows = packing<double>(false, false);
+    for (Lattice<double>* lat : {&discs, &rows}) {
+      lat->step(5);
+      lat->add_disc(Disc{30.5, 20.5, 0, 0, 0, 3.0});
+    }
+    expect_same(discs, rows);
+    // A radius a little larger changes no node's side, only the links: the next call is compact,
+    // over new lists.
+    for (Lattice<double>* lat : {&discs, &rows}) {
+      lat->step(2);
+      Disc d = lat->disc(1);
+      d.radius += 1e-3;
+      lat->update_disc(1, d);
+      lat->step(2);
+    }
+    ASSERT_TRUE(discs.stepped_compact());
+    expect_same_fluid(discs, rows);
+    // A new radius covers nodes, which the next call settles by dense steps; the one after is
+    // compact again.
+    for (Lattice<double>* lat : {&discs, &rows}) {
+      lat->step(2);
+      Disc d = lat->disc(1);
+      d.radius *= 1.3;
+      lat->update_disc(1, d);
+      lat->step(1);
+    }
+    expect_same_fluid(discs, rows);
+    for (Lattice<double>* lat : {&discs, &rows}) lat->step(3);
+    ASSERT_TRUE(discs.stepped_compact());
+    expect_same_fluid(discs, rows);
+    // A disc moved away and back before the next call: the nodes it covered and released on the
+    // way are settled as the dense rows settle them.
+    for (Lattice<double>* lat : {&discs, &rows}) {
+      lat->step(2);
+      Disc d = lat->disc(0);
+      const double x = d.x;
+      d.x = x + 1.3;
+      lat->update_disc(0, d);
+      d.x = x;
+      lat->update_disc(0, d);
+      lat->step(3);
+    }
+    expect_same_fluid(discs, rows);
+    for (Lattice<double>* lat : {&discs, &rows}) lat->step(2);
+    ASSERT_TRUE(discs.stepped_compact());
+    expect_same_fluid(discs, rows);
+    // A moved disc covers and uncovers nodes at once (the mass is over the new fluid nodes), and
+    // has its links built again at the next step, by the dense rows.
+    for (Lattice<double>* lat : {&discs, &rows}) {
+      Disc d = lat->disc(0);
+      d.x += 1.0;
+      lat->update_disc(0, d);
+    }
+    ASSERT_EQ(discs.total_mass(), rows.total_mass());
+    discs.step(1);
+    rows.step(1);
+    EXPECT_FALSE(discs.stepped_compact());
+    expect_same_fluid(discs, rows);
   }
-  expect_same(compact, dense);
-  for (Lattice<double>* lat : {&compact, &dense}) {
-    lat->step(2);
-    lat->set_boundary(Side::Top, {BoundaryKind::Wall});
-  }
-  expect_same(compact, dense);
-  Lattice<double> discs = packing<double>(true, false);
-  Lattice<double> rows = packing<double>(false, false);
-  for (Lattice<double>* lat : {&discs, &rows}) {
-    lat->step(5);
-    lat->add_disc(Disc{30.5, 20.5, 0, 0, 0, 3.0});
-  }
-  expect_same(discs, rows);
-  // A radius a little larger changes no node's side, only the links: the next call is compact,
-  // over new lists.
-  for (Lattice<double>* lat : {&discs, &rows}) {
-    lat->step(2);
-    Disc d = lat->disc(1);
-    d.radius += 1e-3;
-    lat->update_disc(1, d);
-    lat->step(2);
-  }
-  ASSERT_TRUE(discs.stepped_compact());
-  expect_same_fluid(discs, rows);
-  // A new radius covers nodes, which the next call settles by dense steps; the one after is
-  // compact again.
-  for (Lattice<double>* lat : {&discs, &rows}) {
-    lat->step(2);
-    Disc d = lat->disc(1);
-    d.radius *= 1.3;
-    lat->update_disc(1, d);
-    lat->step(1);
-  }
-  expect_same_fluid(discs, rows);
-  for (Lattice<double>* lat : {&discs, &rows}) lat->step(3);
-  ASSERT_TRUE(discs.stepped_compact());
-  expect_same_fluid(discs, rows);
-  // A disc moved away and back before the next call: the nodes it covered and released on the
-  // way are settled as the dense rows settle them.
-  for (Lattice<double>* lat : {&discs, &rows}) {
-    lat->step(2);
-    Disc d = lat->disc(0);
-    const double x = d.x;
-    d.x = x + 1.3;
-    lat->update_disc(0, d);
-    d.x = x;
-    lat->update_disc(0, d);
-    lat->step(3);
-  }
-  expect_same_fluid(discs, rows);
-  for (Lattice<double>* lat : {&discs, &rows}) lat->step(2);
-  ASSERT_TRUE(discs.stepped_compact());
-  expect_same_fluid(discs, rows);
-  // A moved disc covers and uncovers nodes at once (the mass is over the new fluid nodes), and has
-  // its links built again at the next step, by the dense rows.
-  for (Lattice<double>* lat : {&discs, &rows}) {
-    Disc d = lat->disc(0);
-    d.x += 1.0;
-    lat->update_disc(0, d);
-  }
-  ASSERT_EQ(discs.total_mass(), rows.total_mass());
-  discs.step(1);
-  rows.step(1);
-  EXPECT_FALSE(discs.stepped_compact());
-  expect_same_fluid(discs, rows);
 }
 
 TEST(CompactSteps, AnUnstableStepIsReportedAsTheDenseRowsReportIt) {
   // The health check finds the first bad node in the dense array, which the compact steps bring
   // up to date for it: the message names the node and its density and velocity a step on.
-  auto message = [](bool compact) {
-    Lattice<double> lat = porous<double>(compact, false);
-    lat.step(3);
-    int i = 0;
-    while (lat.kind(i, 40) != NodeKind::Fluid) ++i;
-    lat.set_node_equilibrium(i, 40, 1.0, 0.3, 0.0); // Mach 0.52, past the limit of 0.3
-    try {
-      lat.step(10);
-    } catch (const hf::RunError& e) {
-      EXPECT_EQ(lat.stepped_compact(), compact);
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  const std::string compact = message(true);
-  EXPECT_NE(compact.find("Mach number past the limit at node"), std::string::npos) << compact;
-  EXPECT_EQ(compact, message(false));
+  for (IndexedAccess access : both_accesses) {
+    SCOPED_TRACE(name(access));
+    auto message = [access](bool compact) {
+      Lattice<double> lat = porous<double>(compact, false, access);
+      lat.step(3);
+      int i = 0;
+      while (lat.kind(i, 40) != NodeKind::Fluid) ++i;
+      lat.set_node_equilibrium(i, 40, 1.0, 0.3, 0.0); // Mach 0.52, past the limit of 0.3
+      try {
+        lat.step(10);
+      } catch (const hf::RunError& e) {
+        EXPECT_EQ(lat.stepped_compact(), compact);
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    };
+    const std::string compact = message(true);
+    EXPECT_NE(compact.find("Mach number past the limit at node"), std::string::npos) << compact;
+    EXPECT_EQ(compact, message(false));
+  }
+}
+
+TEST(CompactSteps, TheTwoAccessesTakeTwoWaysWhereTheBuildCanGather) {
+  // Otherwise the tests above would run one way twice.
+  EXPECT_FALSE(uses_gathers(IndexedAccess::Scalar));
+#if defined(__AVX512F__)
+  EXPECT_TRUE(uses_gathers(IndexedAccess::Gathers));
+#else
+  EXPECT_FALSE(uses_gathers(IndexedAccess::Gathers));
+#endif
 }
 
 TEST(CompactSteps, AStepThatStopsACallLeavesTheFluidOfTheDenseRows) {
@@ -329,8 +356,8 @@ TEST(CompactSteps, AStepThatStopsACallLeavesTheFluidOfTheDenseRows) {
   for (const auto [nx, ny, threads] : {std::array<int, 3>{96, 80, 1}, {384, 256, 2}})
     for (const Bad bad : {Bad::Fast, Bad::NaN, Bad::Later})
       for (IndexedAccess access : both_accesses) {
-        SCOPED_TRACE(std::to_string(threads) + " threads, case " + std::to_string(int(bad)) +
-                     (access == IndexedAccess::Gathers ? ", gathers" : ", scalar"));
+        SCOPED_TRACE(std::to_string(threads) + " threads, case " + std::to_string(int(bad)) + ", " +
+                     name(access));
         auto stopped = [&](bool compact) {
           // The body force of 1e-5 takes the flow past Mach 1e-4 in a few steps.
           Lattice<double> lat = packing<double>(compact, false, nx, ny, threads,
