@@ -415,16 +415,29 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // gathers went before this vector's collision (below), then scatters beat them (187.9 against
   // 181.2 MLUPS, six pairs). Where gathers are not the faster (uses_gathers), the slots go
   // through a buffer in L1 by scalar loads and stores, the collision still in whole vectors.
-  // Flattened: left to itself the compiler calls the forced collision once per vector (121
-  // against 110 MLUPS, the same way).
-  [[gnu::flatten]] void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
-                                  std::int64_t& bad) const {
-    using namespace d2q9;
-    T* const g = f;
-    const std::int32_t* const table = odd;
+  // Both collision loops are flattened: left to itself the compiler calls the forced collision
+  // once per vector (121 against 110 MLUPS, the same way).
+  void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+#if defined(__AVX512F__)
+    if (gathers) {
+      gathered_block(k0, k1, max_u2, bad);
+      return;
+    }
+#endif
+    alignas(64) T buf[d2q9::q][block];
     const std::ptrdiff_t m = k1 - k0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
-    alignas(64) T buf[q][block];
+    load_slots(f, odd, n, k0, m, buf);
+    collide_buffer(buf, m, max_u2, bad);
+    for (std::ptrdiff_t l = 0; l < m; ++l) f[k0 + l] = buf[0][l];
+    store_slots(f, odd, n, k0, m, buf);
+  }
+
+  // The collision of the m nodes whose slots are in buf, in place: with AVX-512 in whole vectors
+  // as the dense odd pass does it (so that both round alike), else the compiler's loop.
+  [[gnu::flatten]] void collide_buffer(T (&buf)[d2q9::q][block], std::ptrdiff_t m, T& max_u2,
+                                       std::int64_t& bad) const {
+    using namespace d2q9;
 #if defined(__AVX512F__)
     using V = Vec512<T>;
     using Mask = typename V::Mask;
@@ -432,34 +445,61 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
     const CollisionCoefficients<V> cv = broadcast(c);
     V mu2v(max_u2);
     std::int64_t nbad = 0;
+    for (std::ptrdiff_t l = 0; l < m; l += width) {
+      const Mask live = m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
+      V fx[q];
+      // A fluid at rest in the lanes past the last node.
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = V::load(&buf[a][l], live, V(w[a]));
+      collide_lanes<M>(fx, cv, live, mu2v, nbad);
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a].store(&buf[a][l]);
+    }
+    const T mu2 = max_lane(mu2v);
+#else
+    T mu2 = max_u2;
+    std::int64_t nbad = 0;
+#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
+    for (std::ptrdiff_t l = 0; l < m; ++l) {
+      T fx[q];
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) fx[a] = buf[a][l];
+      T rho, u2;
+      collide<M>(fx, c, rho, u2);
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a) buf[a][l] = fx[a];
+      mu2 = std::max(mu2, u2);
+      nbad += bad_node(rho, u2);
+    }
+#endif
+    max_u2 = mu2;
+    bad += nbad;
+  }
+
+#if defined(__AVX512F__)
+  // Odd steps by gathers and scatters, the slots of the next vector gathered before this vector's
+  // collision, so that their waits on the cache overlap its arithmetic: in a profile of
+  // porous_mask the samples sat on the instructions after the gathers and after the division that
+  // waits for them. No slot the next vector reads is one this vector writes (each slot has one
+  // node that reads and writes it in a step), so the values are the same. Bench porous_mask, one
+  // thread, old and new binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians
+  // (two vectors ahead: no better; half the directions ahead: slower).
+  [[gnu::flatten]] void gathered_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
+                                       std::int64_t& bad) const {
+    using namespace d2q9;
+    using V = Vec512<T>;
+    using Mask = typename V::Mask;
+    constexpr std::ptrdiff_t width = V::lanes;
+    T* const g = f;
+    const std::int32_t* const table = odd;
+    const std::ptrdiff_t m = k1 - k0;
+    const auto n = static_cast<std::ptrdiff_t>(nf);
+    const CollisionCoefficients<V> cv = broadcast(c);
+    V mu2v(max_u2);
+    std::int64_t nbad = 0;
     auto live_at = [&](std::ptrdiff_t l) {
       return m - l >= width ? Mask(~Mask(0)) : Mask((Mask(1) << (m - l)) - 1);
     };
-    if (!gathers) {
-      load_slots(g, table, n, k0, m, buf);
-      for (std::ptrdiff_t l = 0; l < m; l += width) {
-        const Mask live = live_at(l);
-        V fx[q];
-        // A fluid at rest in the lanes past the last node.
-#pragma GCC unroll 9
-        for (int a = 0; a < q; ++a) fx[a] = V::load(&buf[a][l], live, V(w[a]));
-        collide_lanes<M>(fx, cv, live, mu2v, nbad);
-#pragma GCC unroll 9
-        for (int a = 0; a < q; ++a) fx[a].store(&buf[a][l]);
-      }
-      for (std::ptrdiff_t l = 0; l < m; ++l) g[k0 + l] = buf[0][l];
-      store_slots(g, table, n, k0, m, buf);
-      max_u2 = max_lane(mu2v);
-      bad += nbad;
-      return;
-    }
-    // The next vector's slots are gathered before this vector's collision, so that their waits
-    // on the cache overlap its arithmetic: in a profile of porous_mask the samples sat on the
-    // instructions after the gathers and after the division that waits for them. No slot the
-    // next vector reads is one this vector writes (each slot has one node that reads and writes
-    // it in a step), so the values are the same. Bench porous_mask, one thread, old and new
-    // binaries at once, one per core, eight pairs: 169.8 to 178.0 MLUPS, medians (two vectors
-    // ahead: no better; half the directions ahead: slower).
     V ahead[q];
     auto fetch = [&](std::ptrdiff_t l) {
       const std::ptrdiff_t k = k0 + l;
@@ -483,29 +523,10 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 8
       for (int a = 1; a < q; ++a) scatter_lanes(fx[a], live, table + (opposite[a] - 1) * n + k, g);
     }
-    const T mu2 = max_lane(mu2v);
-#else
-    load_slots(g, table, n, k0, m, buf);
-    T mu2 = max_u2;
-    std::int64_t nbad = 0;
-#pragma omp simd reduction(max : mu2) reduction(+ : nbad)
-    for (std::ptrdiff_t l = 0; l < m; ++l) {
-      T fx[q];
-#pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) fx[a] = buf[a][l];
-      T rho, u2;
-      collide<M>(fx, c, rho, u2);
-#pragma GCC unroll 9
-      for (int a = 0; a < q; ++a) buf[a][l] = fx[a];
-      mu2 = std::max(mu2, u2);
-      nbad += bad_node(rho, u2);
-    }
-    for (std::ptrdiff_t l = 0; l < m; ++l) g[k0 + l] = buf[0][l];
-    store_slots(g, table, n, k0, m, buf);
-#endif
-    max_u2 = mu2;
+    max_u2 = max_lane(mu2v);
     bad += nbad;
   }
+#endif
 };
 
 } // namespace

@@ -151,6 +151,8 @@ template <typename T> void Lattice<T>::disc_links(int k, int next_disc, T* const
                                       after.data(), next_disc >= 0 ? after.size() : 0));
     return;
   }
+#else
+  (void)next_disc; // only the lanes fetch the next disc's lines
 #endif
   double force_x = 0.0, force_y = 0.0, torque = 0.0;
   double dxx = 0.0, dxy = 0.0, dyy = 0.0, dr = 0.0;
