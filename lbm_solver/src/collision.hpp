@@ -84,12 +84,14 @@ inline void relax_pair(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T wr,
   f[B] += d_sym - d_anti;
 }
 
-// A node the health check must count: density not positive and finite, or velocity not finite.
-// Overflow too: an inf density passes "> 0", and a NaN velocity drops out of a max. Branch-free,
-// for the vector lanes of the bulk passes.
-template <typename T> inline bool bad_node(T rho, T u2) {
-  constexpr T huge = std::numeric_limits<T>::max();
-  return !((rho > T(0)) & (rho <= huge) & (u2 <= huge));
+// A node the health check must count: its density is not a positive normal number (NaN,
+// infinite, zero, subnormal or negative). The velocity needs no test of its own: such a density is
+// the sum of nine finite populations, its reciprocal is finite, so |u|^2 is finite or +inf, never
+// NaN, and an overflow shows in the Mach check's max. One test in place of the three of density
+// and velocity: their compares cost the float bulk pass 2-4 % (SPEED_HISTORY.md). Branch-free, for
+// the vector lanes of the bulk passes.
+template <typename T> inline bool bad_node(T rho) {
+  return !((rho >= std::numeric_limits<T>::min()) & (rho <= std::numeric_limits<T>::max()));
 }
 
 // Relax f (pre-collision, in place) towards equilibrium; returns rho and |u|^2 for the health

@@ -376,7 +376,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < d2q9::q; ++a) g[d2q9::opposite[a] * n + k] = fx[a];
       mu2 = std::max(mu2, u2);
-      nbad += bad_node(rho, u2);
+      nbad += bad_node(rho);
     }
     max_u2 = mu2;
     bad += nbad;
@@ -469,7 +469,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) buf[a][l] = fx[a];
       mu2 = std::max(mu2, u2);
-      nbad += bad_node(rho, u2);
+      nbad += bad_node(rho);
     }
 #endif
     max_u2 = mu2;

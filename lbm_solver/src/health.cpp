@@ -5,6 +5,7 @@
 #include "hf/errors.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace hf::lbm {
@@ -25,9 +26,11 @@ template <typename T> void Lattice<T>::check_health() {
       if (kind_[node] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue;
       double rho, ux, uy;
       node_moments(node, rho, ux, uy);
-      if (!(rho > 0.0) || !std::isfinite(rho))
+      // As bad_node (collision.hpp) counts them: not a positive normal number of T.
+      if (!(rho >= double(std::numeric_limits<T>::min())) || !std::isfinite(rho))
         report_instability(std::isnan(rho)   ? "density is NaN"
                            : std::isinf(rho) ? "density overflowed"
+                           : rho > 0.0       ? "density underflowed"
                                              : "density is not positive",
                            node);
       if (!(ux * ux + uy * uy <= limit_u2)) report_instability("Mach number past the limit", node);

@@ -29,9 +29,9 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
   CollisionCoefficients<T> c;
 
   // Stream and collide the nodes [begin, end) of one row; returns the row's max |u|^2 and the
-  // count of nodes whose density is not positive and finite or whose velocity is not finite. src
-  // and dst alias, but each node reads and writes the same nine slots and no other node touches
-  // them (that is the AA pattern), so the iterations are independent.
+  // count of nodes whose density is not a positive normal number (bad_node). src and dst alias, but
+  // each node reads and writes the same nine slots and no other node touches them (that is the AA
+  // pattern), so the iterations are independent.
   template <bool Widened>
   void operator()(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
@@ -72,7 +72,7 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
           node(x0 + l, rho, u2);
           const bool counted = fluid[l] != T(0);
           mu2 = std::max(mu2, counted ? u2 : T(0));
-          nbad += counted & bad_node(rho, u2);
+          nbad += counted & bad_node(rho);
         }
       }
     } else {
@@ -81,7 +81,7 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
         T rho, u2;
         node(x, rho, u2);
         mu2 = std::max(mu2, u2);
-        nbad += bad_node(rho, u2);
+        nbad += bad_node(rho);
       }
     }
     max_u2 = mu2;

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -128,17 +127,13 @@ template <typename T> typename Vec512<T>::Mask first_lanes(std::ptrdiff_t count)
   return count >= Vec512<T>::lanes ? Mask(~Mask(0)) : Mask((Mask(1) << count) - 1);
 }
 
-// Lanes where rho > 0, rho <= max and u2 <= max (see bad_node in collision.hpp).
-template <typename T> typename Vec512<T>::Mask sound_lanes(Vec512<T> rho, Vec512<T> u2) {
-  const Vec512<T> zero(0), huge(std::numeric_limits<T>::max());
+// Lanes whose density is not a positive normal number (bad_node in collision.hpp): one
+// classification, 0xff being every class but that (NaN, zero, infinite, subnormal, negative).
+template <typename T> typename Vec512<T>::Mask unsound_lanes(Vec512<T> rho) {
   if constexpr (sizeof(T) == 8)
-    return _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(zero.v), _CMP_GT_OQ) &
-           _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(huge.v), _CMP_LE_OQ) &
-           _mm512_cmp_pd_mask(__m512d(u2.v), __m512d(huge.v), _CMP_LE_OQ);
+    return _mm512_fpclass_pd_mask(__m512d(rho.v), 0xff);
   else
-    return _mm512_cmp_ps_mask(__m512(rho.v), __m512(zero.v), _CMP_GT_OQ) &
-           _mm512_cmp_ps_mask(__m512(rho.v), __m512(huge.v), _CMP_LE_OQ) &
-           _mm512_cmp_ps_mask(__m512(u2.v), __m512(huge.v), _CMP_LE_OQ);
+    return _mm512_fpclass_ps_mask(__m512(rho.v), 0xff);
 }
 
 // Lanes whose byte at p, one per lane, is 0. (The zero-masked widenings: GCC 12's plain ones
@@ -182,11 +177,10 @@ CollisionCoefficients<Vec512<T>> broadcast(const CollisionCoefficients<T>& c) {
 template <typename M, typename T>
 Vec512<T> collide_lanes(Vec512<T> (&f)[d2q9::q], const CollisionCoefficients<Vec512<T>>& c,
                         typename Vec512<T>::Mask counted, Vec512<T>& max_u2, std::int64_t& bad) {
-  using Mask = typename Vec512<T>::Mask;
   Vec512<T> rho, u2;
   collide<M>(f, c, rho, u2);
   max_u2 = max_where(max_u2, counted, u2);
-  bad += __builtin_popcount(unsigned(counted & Mask(~sound_lanes(rho, u2))));
+  bad += __builtin_popcount(unsigned(counted & unsound_lanes(rho)));
   return rho;
 }
 

@@ -126,6 +126,44 @@ TEST(Health, NanStopsTheRunWithWhereAndWhen) {
   EXPECT_NE(m.find("node ("), std::string::npos) << m;
 }
 
+// Every way a density goes bad is caught by the bulk pass at the step it appears, in both AA
+// phases (the even and odd steps run different kernels) and both precisions: the pass tests the
+// density alone (bad_node, collision.hpp), so this is what fails if that test misses a class of
+// values. The whole lattice goes bad at once, so no neighbour's Mach number is found first and
+// a missed class is never caught (the fluid stays at rest). The message describes the state after
+// the step: a zero or infinite density has made the velocity NaN by then.
+template <typename T> void expect_every_bad_density_caught() {
+  struct Bad {
+    double rho;
+    const char* what;
+  };
+  const Bad bads[] = {{-10.0, "density is not positive"},
+                      {0.0, "density is NaN"},
+                      {double(std::numeric_limits<T>::min()) / 2, "density underflowed"},
+                      {std::numeric_limits<double>::infinity(), "density is NaN"},
+                      {std::numeric_limits<double>::quiet_NaN(), "density is NaN"}};
+  for (const Bad& bad : bads)
+    for (int before : {3, 4}) {
+      LatticeParams p = small();
+      p.nx = 40; // rows of several vectors
+      Lattice<T> lat(p);
+      lat.step(before);
+      lat.set_equilibrium(bad.rho, 0.0, 0.0);
+      const std::string m = message_of<hf::RunError>([&] { lat.step(10); });
+      const std::string at =
+          "step " + std::to_string(before + 1) + ": " + bad.what + " at node (0, 0)";
+      EXPECT_NE(m.find(at), std::string::npos) << "rho = " << bad.rho << ": " << m;
+    }
+}
+
+TEST(Health, EveryBadDensityStopsTheRunInDouble) {
+  expect_every_bad_density_caught<double>();
+}
+
+TEST(Health, EveryBadDensityStopsTheRunInFloat) {
+  expect_every_bad_density_caught<float>();
+}
+
 TEST(Health, MachPastLimitStopsTheRun) {
   LatticeParams p = small();
   p.max_mach = 0.2;
