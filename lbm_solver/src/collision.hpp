@@ -85,10 +85,10 @@ inline void relax_pair(T (&f)[d2q9::q], const CollisionCoefficients<T>& c, T wr,
 }
 
 // A node the health check must count: its density is not a positive normal number (NaN,
-// infinite, zero, subnormal or negative). The velocity needs no test of its own: such a density is
-// the sum of nine finite populations, its reciprocal is finite, so |u|^2 is finite or +inf, never
-// NaN, and an overflow shows in the Mach check's max. One test in place of the three of density
-// and velocity made the float bulk pass 1-3 % faster (SPEED_HISTORY.md). Branch-free, for
+// infinite, zero, subnormal or negative). The velocity needs no test of its own: a density that
+// passes is the sum of nine finite populations, its reciprocal is finite, so |u|^2 is finite or
+// +inf, never NaN, and an overflow shows in the Mach check's max. One test in place of the three of
+// density and velocity made the float bulk pass 1-3 % faster (SPEED_HISTORY.md). Branch-free, for
 // the vector lanes of the bulk passes.
 template <typename T> inline bool bad_node(T rho) {
   return !((rho >= std::numeric_limits<T>::min()) & (rho <= std::numeric_limits<T>::max()));
