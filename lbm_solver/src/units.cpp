@@ -42,8 +42,13 @@ UnitConverter::UnitConverter(const ModelUnits& u) : u_(u) {
   }
   require(tau_ >= u.tau_min, "tau = " + num(tau_) + " is below the limit " + num(u.tau_min) +
                                  " (too close to 1/2): raise dt or the viscosity, or refine less");
+  // What lowers it depends on what the case holds fixed: Mach = u dt sqrt(3) / dx, and at a given
+  // tau dt goes as dx^2, so Mach as (tau - 1/2) dx.
   require(mach() <= u.mach_max, "lattice Mach number " + num(mach()) + " exceeds the limit " +
-                                    num(u.mach_max) + ": reduce dt or refine dx");
+                                    num(u.mach_max) +
+                                    (u.dt > 0.0 ? ": reduce dt"
+                                                : ": lower tau or refine dx (at a given tau the "
+                                                  "Mach number goes as dx)"));
 }
 
 double UnitConverter::mach() const {

@@ -1,5 +1,5 @@
-// The coupled loop (DESIGN.md section 2): handshake, sub-cycling, windows in the serial or parallel
-// scheme, scheduled output, progress, faults, and the run summary.
+// The coupled loop (PROTOCOL.md section 7): handshake, sub-cycling, windows in the serial or
+// parallel scheme, scheduled output, progress, faults, and the run summary.
 #pragma once
 #include "coupling_config.hpp"
 #include "hf/case_file.hpp"

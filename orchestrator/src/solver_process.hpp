@@ -1,5 +1,5 @@
 // A solver launched as a child of the orchestrator: its output is forwarded line by line with its
-// role as prefix, and its death is seen at once (DESIGN.md section 3, liveness).
+// role as prefix, and its death is seen at once (PROTOCOL.md section 9).
 #pragma once
 #include <string>
 #include <sys/types.h>

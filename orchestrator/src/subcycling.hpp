@@ -1,4 +1,4 @@
-// Splitting a coupling window into whole numbers of LBM and DEM steps (DESIGN.md section 2):
+// Splitting a coupling window into whole numbers of LBM and DEM steps:
 // dt_c = n_lbm dt_lbm = n_dem dt_dem exactly, with n_dem = ceil(dt_c / dt_dem_stable) so the
 // imposed DEM step never exceeds the stable one.
 #pragma once

@@ -1,7 +1,7 @@
 // The reference scene as a rock: the bonded packing around the hole, the borehole pressure raised
 // slowly as a radial force p 2 r on the discs lining the hole (the fluid's stand-in), the four
-// walls fixed and frictionless. Expected (DESIGN.md section 1, the seed's Fig. 4): the first
-// bonds break at the borehole wall, and tensile breaks dominate while the crack starts.
+// walls fixed and frictionless. Expected (REFERENCES.md, the seed's scene; the seed's Fig. 4): the
+// first bonds break at the borehole wall, and tensile breaks dominate while the crack starts.
 // Checks: the first 5 events lie within 2 r_max of the hole wall; more than half of the first 20
 // are tensile.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Packing generator: determinism, validity (radii in range, no overlap, inside the rectangle and
-// outside the hole), and the reference paper's scene (REFERENCES.md / DESIGN.md section 1):
+// outside the hole), and the reference paper's scene (REFERENCES.md, the seed's scene):
 // 7317 discs within 2 %, radii 0.1 to 1, square of side 60.5 with a central hole.
 #include <gtest/gtest.h>
 

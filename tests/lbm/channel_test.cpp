@@ -1,4 +1,5 @@
-// Plane Poiseuille and Couette flow between halfway bounce-back walls (REFERENCES.md, LBM part).
+// Plane Poiseuille and Couette flow between halfway bounce-back walls (REFERENCES.md, Lattice
+// Boltzmann).
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>

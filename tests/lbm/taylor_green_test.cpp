@@ -1,4 +1,5 @@
-// Taylor-Green vortex decay in a periodic box under diffusive scaling (REFERENCES.md, LBM part).
+// Taylor-Green vortex decay in a periodic box under diffusive scaling (REFERENCES.md, Lattice
+// Boltzmann).
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// A case: one TOML file with [dem], [lbm], [coupling] and [output] sections (DESIGN.md section 6),
+// A case: one TOML file with [dem], [lbm], [coupling] and [output] sections (cases/KEYS.md),
 // with --set overrides. Sections are read through their Schema: every unknown key, wrong type or
 // out-of-range value is refused with the file, line and reason (hf::UsageError).
 #pragma once

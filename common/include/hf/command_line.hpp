@@ -1,4 +1,4 @@
-// The command line every executable shares (DESIGN.md section 6): --help, --version, --check,
+// The command line every executable shares (the README, Running): --help, --version, --check,
 // --set section.key=value, and --connect for a coupled participant; and the mapping of errors to
 // exit codes (0 done, 1 run-time failure, 2 bad usage or bad case).
 #pragma once

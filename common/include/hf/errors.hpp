@@ -1,4 +1,4 @@
-// Error kinds shared by every executable: each maps to one exit code (DESIGN.md section 6).
+// Error kinds shared by every executable: each maps to one exit code (the README, Running).
 #pragma once
 #include <stdexcept>
 #include <string>

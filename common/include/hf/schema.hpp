@@ -1,5 +1,5 @@
 // The parameter schema of a case section: each parameter's name, type, unit, default, range and
-// one-line doc drive parsing, validation, --check and the error messages (STYLE.md, Parameters).
+// one-line doc drive parsing, validation, --check, --keys and the error messages.
 #pragma once
 #include <limits>
 #include <string>

@@ -28,7 +28,7 @@ struct Packing {
   double coordination = 0.0;   // 2 touching pairs / discs
 };
 
-// The reference paper's rock (REFERENCES.md, DESIGN.md section 1): a square of side 60.5
+// The reference paper's rock (REFERENCES.md, the seed's scene): a square of side 60.5
 // (1210 lattice spacings of 0.05 = r_min / 2), radii 0.1 to 1 drawn with size_exponent 0.55, and a
 // central hole of radius 5 (the boundary 6 hole radii from its centre). Seeds 1-5 give 7265-7427
 // discs, porosity about 0.088. borehole_rock_params(25, 2) is the small case: about 1270 discs.
