@@ -319,20 +319,6 @@ void Section::fail(const std::string& key, const std::string& message) const {
   throw UsageError(where(key) + ": [" + schema_.name + "] " + excerpt(key) + " " + message);
 }
 
-void Section::print(std::ostream& out) const {
-  for (const Param& p : schema_.params) {
-    std::string shown;
-    const toml::value* v = value(p.key);
-    if (v)
-      shown = toml::format(*v);
-    else
-      shown = p.default_value.empty() ? "(required)" : p.default_value + " (default)";
-    out << "  " << schema_.name << "." << p.key << " = " << shown;
-    if (!p.unit.empty() && p.unit != "1") out << " [" << p.unit << "]";
-    out << "  # " << p.doc << "\n";
-  }
-}
-
 CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
   // A folder opens as an empty stream, which would read as a case with every key missing.
   if (std::filesystem::is_directory(path))

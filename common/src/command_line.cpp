@@ -43,8 +43,15 @@ CommandLine parse_command_line(int argc, char** argv, const CommandLineSpec& spe
           << (spec.allow_attach ? "  --attach                 wait for solvers started elsewhere "
                                   "instead of launching them\n"
                                 : "")
+          << (spec.keys ? "  --keys                   print every case key it reads, as Markdown "
+                          "(type, default, unit,\n                           allowed values, "
+                          "meaning), exit\n"
+                        : "")
           << "  --version                print the version\n  --help                   this text\n"
           << "\nexit codes: 0 done, 1 run-time failure, 2 bad usage or bad case\n";
+      std::exit(0);
+    } else if (a == "--keys" && spec.keys) {
+      std::cout << spec.keys();
       std::exit(0);
     } else if (a == "--version") {
       std::cout << spec.program << " " << version_text() << "\n";

@@ -1,5 +1,6 @@
 #include "hf/schema.hpp"
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 namespace hf {
@@ -103,6 +104,91 @@ const Param* Schema::find(const std::string& key) const {
   for (const Param& p : params)
     if (p.key == key) return &p;
   return nullptr;
+}
+
+namespace {
+
+std::string type_text(const Param& p) {
+  switch (p.type) {
+  case ParamType::Real:
+    return "real";
+  case ParamType::Integer:
+    return "integer";
+  case ParamType::Text:
+    return "text";
+  case ParamType::Boolean:
+    return "boolean";
+  case ParamType::RealList:
+    return p.list_size > 0 ? std::to_string(p.list_size) + " reals" : "list of reals";
+  }
+  return "";
+}
+
+// The allowed values in words: the choices of a text, or the range, where the integers' own
+// bounds (those of the readers' int) go unsaid.
+std::string allowed_text(const Param& p) {
+  if (!p.choices.empty()) {
+    std::string out;
+    for (const std::string& c : p.choices) out += (out.empty() ? "`" : ", `") + c + "`";
+    return out;
+  }
+  const bool integer = p.type == ParamType::Integer;
+  const bool low =
+      !std::isinf(p.min) && !(integer && p.min <= double(std::numeric_limits<std::int32_t>::min()));
+  const bool high =
+      !std::isinf(p.max) && !(integer && p.max >= double(std::numeric_limits<std::int32_t>::max()));
+  std::ostringstream s;
+  s.precision(15);
+  if (low && high)
+    s << (p.min_open ? "(" : "[") << p.min << ", " << p.max << (p.max_open ? ")" : "]");
+  else if (low)
+    s << (p.min_open ? "> " : ">= ") << p.min;
+  else if (high)
+    s << (p.max_open ? "< " : "<= ") << p.max;
+  return s.str();
+}
+
+// A table cell: a '|' would end it.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+} // namespace
+
+std::string keys_markdown(const std::vector<Schema>& sections) {
+  std::ostringstream out;
+  for (const Schema& s : sections) {
+    const std::size_t dot = s.name.rfind('.');
+    bool array = false;
+    if (dot != std::string::npos)
+      for (const Schema& parent : sections)
+        if (parent.name == s.name.substr(0, dot))
+          for (const std::string& a : parent.table_arrays) array |= a == s.name.substr(dot + 1);
+    out << "### `" << (array ? "[[" : "[") << s.name << (array ? "]]" : "]") << "`\n\n";
+    if (!s.tables.empty() || !s.table_arrays.empty()) {
+      out << "Holds";
+      std::string sep = " ";
+      for (const std::string& t : s.tables) {
+        out << sep << "`[" << s.name << "." << t << "]`";
+        sep = ", ";
+      }
+      for (const std::string& t : s.table_arrays) {
+        out << sep << "`[[" << s.name << "." << t << "]]`";
+        sep = ", ";
+      }
+      out << ".\n\n";
+    }
+    out << "| key | type | default | unit | allowed | meaning |\n|---|---|---|---|---|---|\n";
+    for (const Param& p : s.params)
+      out << "| `" << p.key << "` | " << type_text(p) << " | "
+          << (p.default_value.empty() ? "required" : "`" + cell(p.default_value) + "`") << " | "
+          << (p.unit == "1" ? "" : cell(p.unit)) << " | " << cell(allowed_text(p)) << " | "
+          << cell(p.doc) << " |\n";
+    out << "\n";
+  }
+  return out.str();
 }
 
 } // namespace hf

@@ -211,6 +211,11 @@ Schema dem_schema() {
   return s;
 }
 
+std::vector<Schema> dem_schemas() {
+  return {dem_schema(),     contact_schema(),  bonds_schema(), packing_schema(),
+          lattice_schema(), particle_schema(), wall_schema(),  grip_schema()};
+}
+
 DemCase read_dem_case(const CaseFile& c) {
   const Section s = c.section("dem", dem_schema());
   DemCase dc;

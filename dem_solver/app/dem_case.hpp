@@ -29,7 +29,8 @@ struct DemCase {
 // Reads [dem] of `c`; throws UsageError with the file, line and key for anything wrong.
 DemCase read_dem_case(const CaseFile& c);
 
-// The schemas, for --check and the documentation.
 Schema dem_schema();
+// [dem] and every table in it, for --keys.
+std::vector<Schema> dem_schemas();
 
 } // namespace hf::dem

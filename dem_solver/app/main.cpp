@@ -1,7 +1,9 @@
 // dem_solver CASE.toml [--set key=value] [--check] | --connect ENDPOINT | pack ...
+#include "dem_case.hpp"
 #include "dem_run.hpp"
 #include "hf/command_line.hpp"
 #include "hf/errors.hpp"
+#include "hf/output_schema.hpp"
 #include "pack_command.hpp"
 
 int main(int argc, char** argv) {
@@ -18,7 +20,12 @@ int main(int argc, char** argv) {
         "[--size-exponent] [--hole X,Y,R] [--seed] --out FILE.h5).",
         true,
         false,
-        {"pack"}};
+        {"pack"},
+        [] {
+          std::vector<hf::Schema> s = hf::dem::dem_schemas();
+          s.push_back(hf::output_schema());
+          return hf::keys_markdown(s);
+        }};
     const hf::CommandLine cl = hf::parse_command_line(argc, argv, spec);
     if (cl.subcommand == "pack") {
       if (!cl.positional.empty() || cl.check || !cl.overrides.empty() || !cl.connect.empty())

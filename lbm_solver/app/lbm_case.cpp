@@ -145,6 +145,10 @@ Schema lbm_schema() {
   return s;
 }
 
+std::vector<Schema> lbm_schemas() {
+  return {lbm_schema(), side_schema("<side>"), injection_schema(), disc_schema()};
+}
+
 LbmCase read_lbm_case(const CaseFile& c) {
   const Section s = c.section("lbm", lbm_schema());
   LbmCase lc;

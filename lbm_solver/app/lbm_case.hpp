@@ -37,6 +37,8 @@ struct LbmCase {
 };
 
 Schema lbm_schema();
+// [lbm] and every table in it, for --keys (a side's table stands for all four).
+std::vector<Schema> lbm_schemas();
 LbmCase read_lbm_case(const CaseFile& c);
 // Applies boundaries, mask, discs and injection to a new lattice and sets the initial state.
 template <typename T> std::unique_ptr<Lattice<T>> build_lattice(const LbmCase& lc);

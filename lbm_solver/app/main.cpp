@@ -1,5 +1,7 @@
 // lbm_solver CASE.toml [--set key=value] [--check] | --connect ENDPOINT
 #include "hf/command_line.hpp"
+#include "hf/output_schema.hpp"
+#include "lbm_case.hpp"
 #include "lbm_run.hpp"
 
 int main(int argc, char** argv) {
@@ -14,7 +16,12 @@ int main(int argc, char** argv) {
         "participant whose discs are the DEM's particles.",
         true,
         false,
-        {}};
+        {},
+        [] {
+          std::vector<hf::Schema> s = hf::lbm::lbm_schemas();
+          s.push_back(hf::output_schema());
+          return hf::keys_markdown(s);
+        }};
     const hf::CommandLine cl = hf::parse_command_line(argc, argv, spec);
     if (!cl.connect.empty()) {
       auto participant = hf::lbm::make_participant();

@@ -3,6 +3,7 @@
 #include "coupled_run.hpp"
 #include "coupling_config.hpp"
 #include "hf/command_line.hpp"
+#include "hf/output_schema.hpp"
 #include <filesystem>
 
 int main(int argc, char** argv) {
@@ -18,7 +19,10 @@ int main(int argc, char** argv) {
         "and run.xmf (particles and fluid together) in the run folder.",
         false,
         true,
-        {}};
+        {},
+        [] {
+          return hf::keys_markdown({hf::orch::coupling_schema(), hf::output_schema()});
+        }};
     const hf::CommandLine cl = hf::parse_command_line(argc, argv, spec);
     const hf::CaseFile c = hf::CaseFile::load(cl.positional[0], cl.overrides);
     c.allow_sections({"dem", "lbm", "coupling", "output"});

@@ -426,6 +426,51 @@ class PythonDemCase(unittest.TestCase):
             self.assertNotIn("Error:", p.stderr)
 
 
+class KeysPage(unittest.TestCase):
+    """cases/KEYS.md, the reference of every case key, is what the programs' --keys print."""
+
+    def test_the_page_is_what_the_programs_print(self):
+        sys.path.insert(0, os.path.join(ROOT, "tools"))
+        import case_keys
+        self.assertEqual(read(case("KEYS.md")), case_keys.reference(BIN),
+                         "cases/KEYS.md is out of date: tools/case_keys.py build/bin > cases/KEYS.md")
+
+    def test_every_key_of_every_case_is_on_the_page_under_its_table(self):
+        import tomllib
+        page = read(case("KEYS.md"))
+        blocks = {}  # heading, e.g. "[lbm.<side>]" or "[[lbm.disc]]", to its rows
+        for block in page.split("### `")[1:]:
+            heading, rows = block.split("`", 1)
+            blocks[heading] = rows
+        sides = ("left", "right", "bottom", "top")
+
+        def check(name, table, where):
+            for key, value in table.items():
+                path = name + "." + key
+                if isinstance(value, dict):
+                    check(name + ".<side>" if name == "lbm" and key in sides else path, value, where)
+                elif isinstance(value, list) and value and isinstance(value[0], dict):
+                    self.assertIn("[[" + path + "]]", blocks, where)
+                    for item in value:
+                        for k in item:
+                            self.assertTrue("| `" + k + "` |" in blocks["[[" + path + "]]"],
+                                            where + ": " + path + "." + k + " is not on the page")
+                else:
+                    self.assertIn("[" + name + "]", blocks, where)
+                    self.assertTrue("| `" + key + "` |" in blocks["[" + name + "]"],
+                                    where + ": " + path + " is not on the page")
+
+        checked = 0
+        for folder in sorted(os.listdir(case())):
+            path = case(folder, "case.toml")
+            if os.path.isfile(path):
+                with open(path, "rb") as f:
+                    for section, table in tomllib.load(f).items():
+                        check(section, table, path)
+                checked += 1
+        self.assertGreater(checked, 10)
+
+
 class CoupledKeys(unittest.TestCase):
     def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
         for key in ("step_deadline", "connect_deadline"):

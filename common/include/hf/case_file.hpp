@@ -4,7 +4,6 @@
 #pragma once
 #include "hf/schema.hpp"
 #include <cstdint>
-#include <ostream>
 #include <string>
 #include <toml.hpp>
 #include <vector>
@@ -33,8 +32,6 @@ public:
   // Throws UsageError "WHERE: [section] key: message".
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
   const std::string& name() const { return schema_.name; }
-  // Every parameter with its value, unit and doc, for --check.
-  void print(std::ostream& out) const;
 
 private:
   const Param& param(const std::string& key, ParamType type) const;

@@ -1,6 +1,6 @@
-// The command line every executable shares (the README, Running): --help, --version, --check,
-// --set section.key=value, and --connect for a coupled participant; and the mapping of errors to
-// exit codes (0 done, 1 run-time failure, 2 bad usage or bad case).
+// The command line every executable shares (the README, Running): --help, --version, --keys,
+// --check, --set section.key=value, and --connect for a coupled participant; and the mapping of
+// errors to exit codes (0 done, 1 run-time failure, 2 bad usage or bad case).
 #pragma once
 #include <functional>
 #include <string>
@@ -16,6 +16,8 @@ struct CommandLineSpec {
   bool allow_attach = false;
   std::vector<std::string>
       subcommands; // e.g. {"pack"}: the first word, taking the rest as arguments
+  // The reference of the case keys the program reads, which --keys prints (keys_markdown).
+  std::function<std::string()> keys;
 };
 
 struct CommandLine {

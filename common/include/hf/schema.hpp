@@ -45,4 +45,10 @@ struct Schema {
   const Param* find(const std::string& key) const;
 };
 
+// The reference of a program's case keys, for --keys: one Markdown table per section, in the
+// order given, each headed [name] (or [[name]] where the section before it of the parent's name
+// lists it among its arrays of tables), with each key's type, default, unit, allowed values and
+// meaning.
+std::string keys_markdown(const std::vector<Schema>& sections);
+
 } // namespace hf
