@@ -161,7 +161,8 @@ cp::Message DemParticipant::step(const cp::Message& m) {
   std::fill(p.drag_rotation.begin(), p.drag_rotation.end(), 0.0);
   if (!forces_.drag.empty()) {
     const std::int64_t w = m.integer("forces_window");
-    if (w != std::int64_t(m.window) && w + 1 != std::int64_t(m.window))
+    // Window 0 has no window before it: -1 would read a start that was never stored.
+    if (w < 0 || (w != std::int64_t(m.window) && w + 1 != std::int64_t(m.window)))
       throw cp::ProtocolError("STEP: forces of window " + std::to_string(w) + " for window " +
                               std::to_string(m.window) + " (only this one or the one before)");
     apply_drag(sys, forces_, starts_[w % 2]);

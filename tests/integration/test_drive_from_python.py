@@ -142,6 +142,25 @@ class DriveSolvers(unittest.TestCase):
         self.assertIn("3DCoRectMesh", out.text("xdmf"))
         self.finish(proc, "lbm")
 
+    def test_forces_of_a_window_before_the_first_are_refused(self):
+        # Window 0 with forces_window = -1 passed the "this one or the one before" check and read
+        # the velocities of a window start never stored (and broke bonds it should not have).
+        proc = self.start("dem_solver")
+        r = self.router
+        reply = handshake(r, "dem", os.path.join(ROOT, "cases", "two_discs", "case.toml"), self.tmp.name)
+        dt = float(reply.text("dt_stable"))
+        r.send("dem", hfcp.Message(hfcp.CONFIG, meta={"stage": "steps", "dt": repr(dt / 2),
+                                                      "steps_per_window": "10", "windows": "3", "t0": "0"}))
+        self.assertTrue(r.receive()[1].reply)
+        r.receive()  # STATIC
+        r.send("dem", hfcp.Message(hfcp.STEP, window=0, meta={"t": "0", "forces_window": "-1"}, arrays={
+            "index": np.arange(2, dtype=np.uint32), "force": np.zeros((2, 2)), "torque": np.zeros(2),
+            "drag": np.ones((2, 2))}))
+        _, err = r.receive()
+        self.assertEqual(err.type, hfcp.ERROR, err.label)
+        self.assertIn("STEP: forces of window -1 for window 0", err.text("reason"))
+        self.assertEqual(proc.wait(timeout=10), 1)
+
     def test_a_message_out_of_order_is_answered_with_an_error(self):
         for name, role in (("dem_solver", "dem"), ("lbm_solver", "lbm")):
             proc = self.start(name)
