@@ -1,6 +1,7 @@
 #include "dem_run.hpp"
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
+#include "hf/interrupt.hpp"
 #include "hf/output_schema.hpp"
 #include "hf/step_count.hpp"
 #include <chrono>
@@ -61,7 +62,7 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : dc.end_time / 10;
   if (check_only) return 0;
-  const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / dt));
+  const std::int64_t every = output_every(interval, dt, steps);
   const std::string dir = run_folder(c, "_dem");
   std::filesystem::create_directories(dir);
   DemOutput out(dir, c.text());
@@ -70,12 +71,19 @@ int run_standalone(const CaseFile& c, bool check_only) {
   out.write(sys, index++, sys.time(), {}, {});
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
+  const InterruptGuard guard; // Ctrl-C or SIGTERM: a final output, then exit 0
   for (std::int64_t done = 0; done < steps;) {
     const std::int64_t chunk = std::min({dc.series_every, steps - done, every - done % every});
     sys.step(chunk);
     done += chunk;
     out.series(sys, dc.grips);
-    if (done % every == 0 || done == steps) out.write(sys, index++, sys.time(), {}, {});
+    const bool stop = InterruptGuard::interrupted() && done < steps;
+    if (done % every == 0 || done == steps || stop) out.write(sys, index++, sys.time(), {}, {});
+    if (stop) {
+      std::printf("dem: interrupted at step %lld of %lld (t = %.6g), after a final output\n",
+                  static_cast<long long>(done), static_cast<long long>(steps), sys.time());
+      break;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last).count() > 2 || done == steps) {
       last = now;

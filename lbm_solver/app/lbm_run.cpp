@@ -1,6 +1,7 @@
 #include "lbm_run.hpp"
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
+#include "hf/interrupt.hpp"
 #include "hf/output_schema.hpp"
 #include "hf/step_count.hpp"
 #include <chrono>
@@ -32,7 +33,7 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
                          double interval) {
   const UnitConverter& u = *lc.units;
   auto lat = build_lattice<T>(lc);
-  const std::int64_t every = std::max<std::int64_t>(1, std::llround(interval / u.dt()));
+  const std::int64_t every = output_every(interval, u.dt(), steps);
   const std::string dir = run_folder(c, "_lbm");
   std::filesystem::create_directories(dir);
   LbmOutput out(dir, c.text(), lc);
@@ -45,6 +46,7 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
   out.write(*lat, index++, 0.0, {});
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
+  const InterruptGuard guard; // Ctrl-C or SIGTERM: a final output, then exit 0
   try {
     for (std::int64_t done = 0; done < steps;) {
       const std::int64_t chunk = std::min({lc.series_every, steps - done, every - done % every});
@@ -61,7 +63,16 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
                        : u.pressure_to_model(lat->region_pressure() - d2q9::cs2 * lc.params.rho0));
       for (double f : forces) std::fprintf(series, ",%.10g", f);
       std::fprintf(series, "\n");
-      if (done % every == 0 || done == steps) out.write(*lat, index++, t, forces);
+      const bool stop = InterruptGuard::interrupted() && done < steps;
+      if (done % every == 0 || done == steps || stop) {
+        out.write(*lat, index++, t, forces);
+        std::fflush(series); // the rows so far are whole, whatever ends the run
+      }
+      if (stop) {
+        std::printf("lbm: interrupted at step %lld of %lld (t = %.6g), after a final output\n",
+                    static_cast<long long>(done), static_cast<long long>(steps), t);
+        break;
+      }
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last).count() > 2 || done == steps) {
         last = now;

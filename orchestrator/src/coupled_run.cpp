@@ -8,16 +8,16 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/cp/typed.hpp"
 #include "hf/errors.hpp"
+#include "hf/interrupt.hpp"
 #include "hf/xdmf.hpp"
 #include "placement.hpp"
 #include "progress.hpp"
 #include "run_summary.hpp"
 #include "solver_process.hpp"
-#include <atomic>
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -40,11 +40,6 @@ using cp::Millis;
 using Clock = std::chrono::steady_clock;
 
 const char* const kRoles[] = {"lbm", "dem"};
-std::atomic<bool> interrupted{false};
-
-void on_interrupt(int) {
-  interrupted = true;
-}
 
 // Whether a process listens on the Unix socket at `path`: a socket file left behind refuses. The
 // connection does not wait: a listener too busy to take it yet counts as one.
@@ -158,6 +153,10 @@ std::string CoupledRun::where() const {
 }
 
 void CoupledRun::check_children() {
+  // Before the first window there is nothing to finish: an interrupt ends the waits for the
+  // solvers at once (it was seen only after the connect deadline, which may be long).
+  if (window_ < 0 && InterruptGuard::interrupted())
+    throw RunError("interrupted (Ctrl-C or SIGTERM) during set-up, before the first window");
   for (auto& [role, p] : children_) {
     try {
       p->check_alive();
@@ -383,8 +382,9 @@ void CoupledRun::configure() {
     if (!overrides.empty()) m.set("overrides", overrides);
     m.set("case_name", std::filesystem::absolute(case_.name()).lexically_normal().string());
     m.set("run_dir", cfg_.run_dir);
-    // In the serial scheme a solver waits while the other computes a window.
-    m.set("solver_deadline", 2 * cfg_.step_deadline_s + 10);
+    // In the serial scheme a solver waits while the other computes a window; PROTOCOL.md takes
+    // up to 1e6 s, which a step_deadline above 499995 s would pass.
+    m.set("solver_deadline", std::min(1e6, 2 * cfg_.step_deadline_s + 10));
     send(role, std::move(m));
   }
   double dt_lbm = 0;
@@ -542,7 +542,7 @@ void CoupledRun::run_windows() {
     const bool last = k + 1 == sub_.windows;
     const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
                      std::floor(window_time(k) / interval + 1e-9);
-    if (interrupted) {
+    if (InterruptGuard::interrupted()) {
       print_lines(std::cout, "orchestrator: interrupted after window " + std::to_string(k) +
                                  "; writing a final output");
       output(k + 1);
@@ -620,9 +620,8 @@ void CoupledRun::abort(const std::string& reason) {
 int CoupledRun::run() {
   const auto t0 = Clock::now();
   // Ctrl-C, or SIGTERM as a batch system sends it before it kills a job: both end the run after
-  // the window at hand, with a final output.
-  auto previous = std::signal(SIGINT, on_interrupt);
-  auto previous_term = std::signal(SIGTERM, on_interrupt);
+  // the window at hand, with a final output (during the set-up, at once: check_children).
+  const InterruptGuard guard;
   int code = 0;
   try {
     start();
@@ -651,8 +650,6 @@ int CoupledRun::run() {
     abort("abort");
     code = 1;
   }
-  std::signal(SIGINT, previous);
-  std::signal(SIGTERM, previous_term);
   timings_.total_s = seconds_since(t0);
   if (!opt_.check && window_ >= 0) {
     std::ostringstream table;

@@ -482,6 +482,67 @@ class CoupledKeys(unittest.TestCase):
                 self.assertIn("[coupling] %s = " % key, p.stderr)
                 self.assertIn(words, p.stderr)
 
+    def test_the_longest_step_deadline_the_case_takes_a_run_takes(self):
+        # Twice it, plus 10 s, went to the solvers as their deadline, past the 1e6 s they take.
+        p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
+                 "--set", "coupling.step_deadline=1e6"])
+        self.assertEqual(p.returncode, 0, p.stderr)
+
+
+class StandaloneStops(unittest.TestCase):
+    """A standalone run ends on Ctrl-C or SIGTERM with a final output and exit 0 (they were killed
+    with exit 130 or 143, the LBM's series cut off in a row); an output interval past the run's end
+    writes the first and the last output only (1e300 overflowed the stride to one a step)."""
+
+    def interrupted(self, program, case_path, sets, h5_name, group, series_name, sig):
+        with tempfile.TemporaryDirectory() as d:
+            proc = subprocess.Popen([exe(program), case_path, "--set", "output.folder=" + d] + sets,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            h5 = os.path.join(d, h5_name)
+            deadline = time.monotonic() + 30
+            while not os.path.exists(h5) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            time.sleep(1.0)
+            proc.send_signal(sig)
+            out, err = proc.communicate(timeout=60)
+            self.assertEqual(proc.returncode, 0, err)
+            self.assertIn("interrupted at step", out)
+            with h5py.File(h5, "r") as f:
+                frames = sorted(f[group])
+                last = f[group][frames[-1]].attrs["time"]
+            self.assertGreaterEqual(len(frames), 2)  # the first output and the final one
+            self.assertGreater(last, 0.0)
+            with open(os.path.join(d, series_name)) as f:
+                rows = [line.rstrip("\n").split(",") for line in f]
+            self.assertGreater(len(rows), 1)
+            self.assertTrue(all(len(r) == len(rows[0]) for r in rows), rows[-1])
+            self.assertAlmostEqual(float(rows[-1][0]), last, delta=1e-6 * max(1.0, last))
+
+    def test_an_interrupted_lbm_run_ends_with_a_final_output(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.interrupted("lbm_solver", case("taylor_green", "case.toml"),
+                             ["--set", "lbm.nx=256", "--set", "lbm.ny=256", "--set", "lbm.dx=0.00390625",
+                              "--set", "lbm.series_every=10", "--set", "lbm.end_time=1000",
+                              "--set", "output.interval=100"], "lbm.h5", "fields", "lbm_series.csv", sig)
+
+    def test_an_interrupted_dem_run_ends_with_a_final_output(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self.interrupted("dem_solver", case("triangular_tension", "case.toml"),
+                             ["--set", "dem.end_time=100000", "--set", "output.interval=50000"],
+                             "dem.h5", "particles", "dem_series.csv", sig)
+
+    def test_an_interval_past_the_end_writes_the_first_and_last_outputs(self):
+        for program, path, sets, h5_name, group in (
+                ("lbm_solver", case("poiseuille", "case.toml"), ["--set", "lbm.end_time=0.1"], "lbm.h5",
+                 "fields"),
+                ("dem_solver", case("two_discs", "case.toml"), [], "dem.h5", "particles")):
+            with tempfile.TemporaryDirectory() as d:
+                p = run([exe(program), path, "--set", "output.folder=" + d,
+                         "--set", "output.interval=1e300"] + sets)
+                self.assertEqual(p.returncode, 0, p.stderr)
+                with h5py.File(os.path.join(d, h5_name), "r") as f:
+                    self.assertEqual(len(f[group]), 2, program)
+
 
 class CoupledFaults(unittest.TestCase):
     """A real solver dies or hangs mid-run; the survivor's files stay valid."""
@@ -501,6 +562,22 @@ class CoupledFaults(unittest.TestCase):
                 return int(out[0])
             time.sleep(0.1)
         self.fail("%s did not start" % name)
+
+    def test_an_interrupt_while_waiting_for_the_solvers_ends_the_wait_at_once(self):
+        # It was seen only after the window loop began, so a solver that never said HELLO held
+        # Ctrl-C off for the whole connect deadline.
+        with tempfile.TemporaryDirectory() as d:
+            hang = write(d, "hang.sh", "#!/bin/sh\nexec sleep 100\n")
+            os.chmod(hang, 0o755)
+            proc = self.start(d, "--set", "coupling.dem_command=" + hang,
+                              "--set", "coupling.connect_deadline=60")
+            time.sleep(1.5)
+            proc.send_signal(signal.SIGINT)
+            t0 = time.monotonic()
+            out, err = proc.communicate(timeout=30)
+            self.assertLess(time.monotonic() - t0, 5.0)
+            self.assertEqual(proc.returncode, 1, err)
+            self.assertIn("interrupted (Ctrl-C or SIGTERM) during set-up", err)
 
     def test_killed_dem_ends_the_run_within_2_s_and_lbm_output_stays_valid(self):
         with tempfile.TemporaryDirectory() as d:

@@ -1,7 +1,9 @@
-// The number of steps of a standalone run, refused when no count could hold it.
+// The number of steps of a standalone run, refused when no count could hold it, and the steps
+// between its outputs.
 #pragma once
 #include "hf/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -28,6 +30,15 @@ inline std::int64_t step_count(const std::string& where, double end_time, double
     throw UsageError(m.str());
   }
   return std::int64_t(steps);
+}
+
+// Steps between the outputs of a standalone run of `steps` steps of dt, one every `interval` of
+// model time: at least one, and at most the run (the last step always writes one), so that an
+// interval longer than the run, however long, cannot overflow the count.
+inline std::int64_t output_every(double interval, double dt, std::int64_t steps) {
+  const double every = std::round(interval / dt);
+  if (!(every < double(steps))) return std::max<std::int64_t>(1, steps);
+  return std::max<std::int64_t>(1, std::int64_t(every));
 }
 
 } // namespace hf

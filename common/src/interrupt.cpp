@@ -1,0 +1,30 @@
+#include "hf/interrupt.hpp"
+
+#include <csignal>
+
+namespace hf {
+
+namespace {
+volatile std::sig_atomic_t caught = 0; // what a signal handler may write
+
+extern "C" void on_signal(int) {
+  caught = 1;
+}
+} // namespace
+
+InterruptGuard::InterruptGuard() {
+  caught = 0;
+  previous_int_ = std::signal(SIGINT, on_signal);
+  previous_term_ = std::signal(SIGTERM, on_signal);
+}
+
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, previous_int_);
+  std::signal(SIGTERM, previous_term_);
+}
+
+bool InterruptGuard::interrupted() {
+  return caught != 0;
+}
+
+} // namespace hf
