@@ -1,10 +1,12 @@
 #include "hf/h5_read.hpp"
 #include "hf/errors.hpp"
+#include "hf/memory_limit.hpp"
 #include <hdf5.h>
 
 namespace hf {
 
-H5Array read_h5_array(const std::string& file, const std::string& dataset) {
+H5Array read_h5_array(const std::string& file, const std::string& dataset,
+                      const std::function<void(const std::vector<std::size_t>&)>& check) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw UsageError(file + ": cannot open as HDF5");
@@ -18,14 +20,25 @@ H5Array read_h5_array(const std::string& file, const std::string& dataset) {
   std::vector<hsize_t> dims(rank > 0 ? rank : 0);
   if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
   H5Array a;
-  std::size_t n = 1;
-  for (hsize_t x : dims) a.dims.push_back(std::size_t(x)), n *= std::size_t(x);
-  a.values.resize(n);
+  double n = 1; // in double: the product of the dimensions may pass any integer
+  for (hsize_t x : dims) a.dims.push_back(std::size_t(x)), n *= double(x);
+  auto close = [&] {
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+  };
+  try {
+    if (check) check(a.dims); // its own message, naming what it needs
+    const std::string refused = memory_shortfall(8 * n);
+    if (!refused.empty()) throw UsageError(file + ": " + dataset + " " + refused);
+  } catch (...) {
+    close();
+    throw;
+  }
+  a.values.resize(std::size_t(n));
   const herr_t status =
-      n ? H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()) : 0;
-  H5Sclose(space);
-  H5Dclose(d);
-  H5Fclose(f);
+      n > 0 ? H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.values.data()) : 0;
+  close();
   if (status < 0) throw UsageError(file + ": cannot read " + dataset + " as numbers");
   return a;
 }

@@ -1,6 +1,7 @@
 #include "lbm_case.hpp"
 #include "hf/errors.hpp"
 #include "hf/h5_read.hpp"
+#include "hf/memory_limit.hpp"
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -189,6 +190,14 @@ LbmCase read_lbm_case(const CaseFile& c) {
   p.body_force = {p.rho0 * u.acceleration_to_lattice(g[0]),
                   p.rho0 * u.acceleration_to_lattice(g[1])};
   lc.single_precision = s.text("precision") == "float";
+  // The lattice holds per node nine populations and the density (T), its kind (a byte) and the
+  // disc and pore it belongs to (32-bit each), over the nodes and a ring of ghosts.
+  const double node_bytes = (lc.single_precision ? 4.0 : 8.0) * 10 + 9;
+  const std::string short_of =
+      memory_shortfall(node_bytes * (double(p.nx) + 2) * (double(p.ny) + 2));
+  if (!short_of.empty())
+    s.fail("nx", "= " + std::to_string(p.nx) + " by ny = " + std::to_string(p.ny) +
+                     ": the lattice " + short_of);
   const auto origin = s.reals("origin");
   lc.x0 = origin[0], lc.y0 = origin[1];
   lc.end_time = s.real("end_time");
@@ -282,10 +291,13 @@ LbmCase read_lbm_case(const CaseFile& c) {
     if (colon == std::string::npos) s.fail("solid_mask", "must be FILE:/DATASET");
     std::filesystem::path file(mask.substr(0, colon));
     if (file.is_relative()) file = std::filesystem::path(c.name()).parent_path() / file;
-    const H5Array a = read_h5_array(file.string(), mask.substr(colon + 1));
-    if (a.dims.size() != 2 || a.dims[0] != std::size_t(p.ny) || a.dims[1] != std::size_t(p.nx))
-      s.fail("solid_mask", "must be a (ny, nx) = (" + std::to_string(p.ny) + ", " +
-                               std::to_string(p.nx) + ") array");
+    // The shape before the values: a mask of another lattice may be far too large to read.
+    const H5Array a = read_h5_array(
+        file.string(), mask.substr(colon + 1), [&](const std::vector<std::size_t>& d) {
+          if (d.size() != 2 || d[0] != std::size_t(p.ny) || d[1] != std::size_t(p.nx))
+            s.fail("solid_mask", "must be a (ny, nx) = (" + std::to_string(p.ny) + ", " +
+                                     std::to_string(p.nx) + ") array");
+        });
     lc.solid.resize(a.values.size());
     for (std::size_t k = 0; k < a.values.size(); ++k) lc.solid[k] = a.values[k] != 0;
   }

@@ -181,6 +181,23 @@ class LbmSolver(unittest.TestCase):
             p = run([exe("lbm_solver"), write(d, "case.toml", text)])
             self.assertEqual(p.returncode, 2)
             self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
+            # A mask of another, far larger lattice is refused from its shape, unread: read
+            # first, its 160 GB gave a bare std::bad_alloc, exit 1 (the file holds no values).
+            with h5py.File(os.path.join(d, "mask.h5"), "w") as f:
+                f.create_dataset("solid", shape=(400000, 400000), dtype="u1", chunks=(1000, 1000),
+                                 compression="gzip")
+            p = run([exe("lbm_solver"), os.path.join(d, "case.toml"), "--check"])
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
+
+    def test_a_lattice_past_the_machines_memory_is_refused_before_it_is_built(self):
+        # The check passed it, and the run failed with a bare std::bad_alloc, exit 1.
+        for args in (["--check"], []):
+            p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--set", "lbm.nx=2000000000",
+                     "--set", "lbm.ny=2000000000"] + args)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("[lbm] nx = 2000000000 by ny = 2000000000: the lattice needs", p.stderr)
+            self.assertIn("GB of memory", p.stderr)
 
 
 def check_refuses_bad_output(test, solver, case_file):
