@@ -126,15 +126,28 @@ public:
               Obstacle{true, 0.0, prm.height, 0.0, 0.0, -1.0, 0.0}};
   }
 
+  // A point out of reach of two obstacles is not a failure: it lies in room the packing has not
+  // grown into yet. Counted, such points ended the fill of a large rectangle, which at first has
+  // obstacles only in its corners (width 140: one disc, width 150: none). They do not occur once
+  // the rectangle is full, so a packing that filled before comes out the same, draw for draw.
   void fill(Random& rng) {
+    constexpr long most_out_of_reach = 100000000; // in a row: nothing left to grow into
     int failures = 0;
+    long out_of_reach = 0;
     while (failures < prm_.max_failures) {
       const double px = rng.uniform() * prm_.width, py = rng.uniform() * prm_.height;
       const double draw = draw_radius(rng.uniform());
-      if (try_insert(px, py, draw))
-        failures = 0;
-      else
-        ++failures;
+      switch (try_insert(px, py, draw)) {
+      case Insert::Placed:
+        failures = 0, out_of_reach = 0;
+        break;
+      case Insert::NoRoom:
+        ++failures, out_of_reach = 0;
+        break;
+      case Insert::OutOfReach:
+        if (++out_of_reach >= most_out_of_reach) return;
+        break;
+      }
     }
   }
 
@@ -221,10 +234,12 @@ private:
     return found;
   }
 
-  bool try_insert(double px, double py, double draw) {
+  enum class Insert { Placed, NoRoom, OutOfReach };
+  Insert try_insert(double px, double py, double draw) {
     // Obstacles that can touch a disc within max_shift of the point are within reach of it.
     const double max_shift = 2.0 * prm_.r_max;
-    if (!gather(px, py, max_shift + 2.0 * prm_.r_max)) return false;
+    if (!gather(px, py, max_shift + 2.0 * prm_.r_max)) return Insert::NoRoom; // covered
+    if (near_.size() < 2) return Insert::OutOfReach;
     Point c{};
     // Shrink the draw until it fits, then grow it back by bisection to nearly fill the gap.
     double lo = 0.0, hi = draw;
@@ -236,7 +251,7 @@ private:
       hi = rad;
     }
     if (lo == 0.0) {
-      if (hi <= prm_.r_min || !place(px, py, prm_.r_min, max_shift, c)) return false;
+      if (hi <= prm_.r_min || !place(px, py, prm_.r_min, max_shift, c)) return Insert::NoRoom;
       lo = prm_.r_min;
     }
     if (hi > lo) {
@@ -255,7 +270,7 @@ private:
     x.push_back(c.x);
     y.push_back(c.y);
     r.push_back(lo);
-    return true;
+    return Insert::Placed;
   }
 
   const PackingParams& prm_;

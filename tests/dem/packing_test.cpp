@@ -105,6 +105,23 @@ TEST(Packing, SmallScene) {
   expect_valid(pk, pp);
 }
 
+// A rectangle 400 largest radii wide has obstacles only in its corners at first: points out of
+// reach of two counted as failures and ended the fill after one disc, or none. Filled, it is as
+// dense as a rectangle a sixteenth of its area (porosity 0.1966 against 0.2054; 0.01 allowed,
+// 1126 and 18180 discs).
+TEST(Packing, ALargeRectangleFillsAsASmallOneDoes) {
+  PackingParams small, large;
+  small.width = small.height = 50.0;
+  small.r_min = 0.5;
+  small.r_max = 1.0;
+  large = small;
+  large.width = large.height = 200.0;
+  const Packing a = generate_packing(small), b = generate_packing(large);
+  expect_valid(b, large);
+  EXPECT_NEAR(b.porosity, a.porosity, 0.01);
+  EXPECT_GT(double(b.r.size()), 15.0 * double(a.r.size()));
+}
+
 TEST(Packing, TriangularLatticePorosity) {
   // Reference: 1 - pi / (2 sqrt 3) for the infinite lattice; a finite block with its margins is
   // looser. Tolerance: coordination 6 in the bulk, so between 5 and 6.

@@ -15,7 +15,8 @@ struct PackingParams {
   double size_exponent = 0.0;
   double hole_x = 0.0, hole_y = 0.0, hole_radius = 0.0; // hole_radius 0: no hole
   std::uint64_t seed = 1;
-  // The fill stops after this many consecutive random points that could take no disc.
+  // The fill stops after this many consecutive random points that could take no disc (a point
+  // beyond the reach of two obstacles, in room the fill has not grown into yet, does not count).
   int max_failures = 3000;
   // Pairs with a gap below this times the smaller radius count as touching (coordination).
   double contact_tolerance = 1e-6;
