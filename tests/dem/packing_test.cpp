@@ -105,7 +105,7 @@ TEST(Packing, SmallScene) {
   expect_valid(pk, pp);
 }
 
-// A rectangle 400 largest radii wide has obstacles only in its corners at first: points out of
+// A rectangle 200 largest radii wide has obstacles only in its corners at first: points out of
 // reach of two counted as failures and ended the fill after one disc, or none. Filled, it is as
 // dense as a rectangle a sixteenth of its area (porosity 0.1966 against 0.2054; 0.01 allowed,
 // 1126 and 18180 discs).
