@@ -305,6 +305,32 @@ class DemSolver(unittest.TestCase):
             self.assertEqual(p.returncode, 0, p.stderr)
             self.assertIn("dem: %d particles" % n, p.stdout)
 
+    def test_a_particles_file_no_rock_can_hold_is_refused_naming_the_disc(self):
+        # Each failed later: as an unstable run (exit 1), a vector too large, or a critical step of
+        # inf that --check passed; none named the file or the disc.
+        good = {"x": [1.0, 3.0, 5.0], "y": [1.0, 1.0, 1.0], "r": [0.5, 0.5, 0.5]}
+        for field, value, words in (("x", float("nan"), "disc 1 (x = nan, y = 1, r = 0.5): the centre is not finite"),
+                                    ("y", float("inf"), "the centre is not finite"),
+                                    ("r", -0.5, "disc 1 (x = 3, y = 1, r = -0.5): the radius must be positive"),
+                                    ("x", 1.7e308, "more than a double can span"),
+                                    ("x", 5.0, "disc 2 (x = 5, y = 1, r = 0.5): the same centre as disc 1")):
+            with tempfile.TemporaryDirectory() as d:
+                with h5py.File(os.path.join(d, "rock.h5"), "w") as f:
+                    for k, v in good.items():
+                        f[k] = np.array(v)
+                    values = np.array(good[field])
+                    values[1] = value
+                    del f[field]
+                    f[field] = values
+                    if value == 1.7e308:
+                        f["x"][0] = -1.7e308
+                text = ("[dem]\ndensity = 1.0\nend_time = 1.0\nparticles_file = \"rock.h5\"\n"
+                        "[dem.contact]\nkn = 100.0\n")
+                p = run([exe("dem_solver"), write(d, "case.toml", text), "--check"])
+                self.assertEqual(p.returncode, 2, (field, value, p.stderr))
+                self.assertIn("rock.h5: ", p.stderr)
+                self.assertIn(words, p.stderr)
+
     def test_standalone_run_writes_particles_bonds_and_events(self):
         with tempfile.TemporaryDirectory() as d:
             p = run([exe("dem_solver"), case("triangular_tension", "case.toml"), "--set", "output.folder=" + d])
