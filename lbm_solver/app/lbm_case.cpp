@@ -202,10 +202,23 @@ LbmCase read_lbm_case(const CaseFile& c) {
   lc.x0 = origin[0], lc.y0 = origin[1];
   lc.end_time = s.real("end_time");
   lc.series_every = s.integer("series_every");
+  // A speed the lattice cannot carry is refused here, as a side's is (Lattice::set_boundary):
+  // past max_mach the first step stopped with a NaN density.
+  auto require_subsonic = [&](const Section& sec, const std::string& key, double lattice_speed) {
+    const double mach = lattice_speed * std::sqrt(3.0);
+    if (mach < p.max_mach) return;
+    std::ostringstream m;
+    m << "gives a lattice Mach number of " << mach << ", past max_mach = " << p.max_mach
+      << ": lower it, or the time step";
+    sec.fail(key, m.str());
+  };
   const auto v0 = s.reals("initial_velocity");
   lc.initial_velocity = {u.velocity_to_lattice(v0[0]), u.velocity_to_lattice(v0[1])};
+  require_subsonic(s, "initial_velocity",
+                   std::hypot(lc.initial_velocity[0], lc.initial_velocity[1]));
   lc.parabolic_start = s.text("initial_profile") == "parabolic";
   lc.taylor_green = u.velocity_to_lattice(s.real("taylor_green"));
+  require_subsonic(s, "taylor_green", lc.taylor_green); // the vortex's fastest speed
 
   for (int k = 0; k < 4; ++k) {
     const Section b = s.table(kSides[k], side_schema(kSides[k]));
@@ -252,6 +265,9 @@ LbmCase read_lbm_case(const CaseFile& c) {
     disc.radius = r / u.dx();
     disc.inverse = inverse;
     disc.motion = d.text("motion") == "moving" ? Motion::Moving : Motion::Fixed;
+    // Its surface's fastest point: the centre's speed and the spin's at the rim.
+    require_subsonic(d, std::abs(disc.omega) > 0.0 ? "omega" : "v",
+                     std::hypot(disc.vx, disc.vy) + std::abs(disc.omega) * disc.radius);
     lc.discs.push_back(disc);
   }
 

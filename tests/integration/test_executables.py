@@ -190,6 +190,22 @@ class LbmSolver(unittest.TestCase):
             self.assertEqual(p.returncode, 2, p.stderr)
             self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
 
+    def test_a_start_faster_than_the_lattice_carries_is_refused_naming_the_key(self):
+        # Only the sides' velocities were checked: these ran and stopped at step 1 with a NaN.
+        tg = case("taylor_green", "case.toml")
+        for sets, words in ((["--set", "lbm.initial_velocity=[1e300, 0.0]"], "[lbm] initial_velocity gives"),
+                            (["--set", "lbm.taylor_green=1e300"], "[lbm] taylor_green gives")):
+            p = run([exe("lbm_solver"), tg, "--check"] + sets)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn(words + " a lattice Mach number of", p.stderr)
+        with tempfile.TemporaryDirectory() as d:
+            text = read(case("schaefer_turek_2d1", "case.toml"))
+            for line, key in (("r = 0.05\n", "v"), ("r = 0.05\nomega = 1e6\n", "omega")):
+                bad = text.replace("r = 0.05\n", line if key == "omega" else "r = 0.05\nv = [1e3, 0.0]\n")
+                p = run([exe("lbm_solver"), write(d, "case.toml", bad), "--check"])
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertRegex(p.stderr, r"case\.toml:\d+: \[lbm\.disc\] %s gives a lattice Mach" % key)
+
     def test_a_lattice_past_the_machines_memory_is_refused_before_it_is_built(self):
         # The check passed it, and the run failed with a bare std::bad_alloc, exit 1.
         for args in (["--check"], []):
