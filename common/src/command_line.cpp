@@ -1,4 +1,5 @@
 #include "hf/command_line.hpp"
+#include "hf/endpoint_syntax.hpp"
 #include "hf/errors.hpp"
 #include "hf/version.hpp"
 #include <algorithm>
@@ -66,6 +67,8 @@ CommandLine parse_command_line(int argc, char** argv, const CommandLineSpec& spe
       if (!cl.connect.empty()) usage_error("--connect given twice");
       cl.connect = value("--connect");
       if (cl.connect.empty()) usage_error("--connect needs an endpoint, not an empty word");
+      const std::string fault = endpoint_fault(cl.connect, false);
+      if (!fault.empty()) usage_error("--connect " + cl.connect + ": " + fault);
     } else if (a == "--attach" && spec.allow_attach) {
       cl.attach = true;
     } else if (!cl.subcommand.empty() && a.rfind("--", 0) == 0) {

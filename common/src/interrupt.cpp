@@ -16,11 +16,13 @@ InterruptGuard::InterruptGuard() {
   caught = 0;
   previous_int_ = std::signal(SIGINT, on_signal);
   previous_term_ = std::signal(SIGTERM, on_signal);
+  previous_pipe_ = std::signal(SIGPIPE, on_signal);
 }
 
 InterruptGuard::~InterruptGuard() {
   std::signal(SIGINT, previous_int_);
   std::signal(SIGTERM, previous_term_);
+  std::signal(SIGPIPE, previous_pipe_);
 }
 
 bool InterruptGuard::interrupted() {

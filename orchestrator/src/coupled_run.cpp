@@ -638,7 +638,7 @@ int CoupledRun::run() {
     print_lines(std::cerr, std::string("orchestrator: error: ") + e.what());
     status_ = "failed: " + std::string(e.what());
     abort("abort");
-    code = 2;
+    code = window_ < 0 ? 2 : 1; // PROTOCOL.md section 9: once steps have run, a run-time failure
   } catch (const UsageError& e) {
     print_lines(std::cerr, std::string("orchestrator: error: ") + e.what());
     status_ = "failed: " + std::string(e.what());

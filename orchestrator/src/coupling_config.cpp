@@ -1,4 +1,5 @@
 #include "coupling_config.hpp"
+#include "hf/endpoint_syntax.hpp"
 #include "hf/output_schema.hpp"
 #include <sstream>
 
@@ -70,9 +71,8 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   cfg.move_tolerance = s.real("move_tolerance");
   cfg.pin = s.flag("pin");
   cfg.endpoint = s.text("endpoint");
-  if (!cfg.endpoint.empty() && cfg.endpoint.rfind("tcp://", 0) != 0 &&
-      cfg.endpoint.rfind("ipc://", 0) != 0)
-    s.fail("endpoint", "= \"" + cfg.endpoint + "\" must start with tcp:// or ipc://");
+  const std::string fault = cfg.endpoint.empty() ? "" : endpoint_fault(cfg.endpoint, true);
+  if (!fault.empty()) s.fail("endpoint", "= \"" + cfg.endpoint + "\" " + fault);
   cfg.dem_command = split_words(s.text("dem_command"));
   cfg.lbm_command = split_words(s.text("lbm_command"));
   if (cfg.dem_command.empty()) cfg.dem_command = {program_dir + "/dem_solver"};

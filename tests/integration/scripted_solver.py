@@ -2,7 +2,7 @@
 is told to take, and misbehaves on request.
 
     scripted_solver.py --role dem|lbm [--dt DT] [--particles N] [--counts FILE]
-                       [--fail-at WINDOW --mode crash|hang|error] [--major M] [--sleep S]
+                       [--fail-at WINDOW --mode crash|hang|error|major] [--major M] [--sleep S]
                        [--steps-off N] [--window-off N] [--silent]
                        --connect ENDPOINT
 """
@@ -77,8 +77,11 @@ class Scripted(hfcp.Participant):
             n = self.args.particles
             arrays = {"index": np.arange(n, dtype=np.uint32), "x": np.zeros((n, 2)),
                       "v": np.zeros((n, 2)), "omega": np.zeros(n)}
-        return hfcp.Message(hfcp.RESULT, window=msg.window + self.args.window_off, arrays=arrays,
-                            meta={"steps": str(self.steps + self.args.steps_off)})
+        result = hfcp.Message(hfcp.RESULT, window=msg.window + self.args.window_off, arrays=arrays,
+                              meta={"steps": str(self.steps + self.args.steps_off)})
+        if self.args.fail_at is not None and msg.window == self.args.fail_at and self.args.mode == "major":
+            result.major = hfcp.MAJOR + 1
+        return result
 
     def finish(self, reason):
         if self.args.counts:
@@ -98,7 +101,8 @@ def main():
     ap.add_argument("--particles", type=int, default=10)
     ap.add_argument("--counts")
     ap.add_argument("--fail-at", type=int)
-    ap.add_argument("--mode", choices=["crash", "hang", "error"])
+    ap.add_argument("--mode", choices=["crash", "hang", "error", "major"],
+                    help="major: the RESULT of window --fail-at in the next major version")
     ap.add_argument("--major", type=int, default=hfcp.MAJOR)
     ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
     ap.add_argument("--burn", type=float, default=0.0, help="seconds of busy CPU per window")

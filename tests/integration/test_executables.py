@@ -530,6 +530,23 @@ class KeysPage(unittest.TestCase):
         self.assertGreater(checked, 10)
 
 
+class Endpoints(unittest.TestCase):
+    def test_an_endpoint_no_run_can_use_is_refused_at_once(self):
+        # ZeroMQ took inproc:// and a port past 65535, and the solver waited 120 s for nobody.
+        for endpoint, words in (("inproc://x", "must start with tcp:// or ipc://"),
+                                ("tcp://127.0.0.1:99999", "port 99999 is not a number from 1 to 65535"),
+                                ("tcp://127.0.0.1:*", "needs a port to connect to, not *"),
+                                ("tcp://localhost", "needs tcp://HOST:PORT")):
+            for solver in ("dem_solver", "lbm_solver"):
+                p = run([exe(solver), "--connect", endpoint], timeout=10)
+                self.assertEqual(p.returncode, 2, (solver, endpoint, p.stderr))
+                self.assertIn("--connect %s: %s" % (endpoint, words), p.stderr)
+        p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
+                 "--set", "coupling.endpoint=\"tcp://127.0.0.1:70000\""])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("[coupling] endpoint = \"tcp://127.0.0.1:70000\" port 70000 is not", p.stderr)
+
+
 class CoupledKeys(unittest.TestCase):
     def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
         for key in ("step_deadline", "connect_deadline"):
@@ -621,6 +638,18 @@ class CoupledFaults(unittest.TestCase):
                 return int(out[0])
             time.sleep(0.1)
         self.fail("%s did not start" % name)
+
+    def test_a_reader_that_goes_away_ends_the_run_as_an_interrupt_does(self):
+        # `orchestrator ... | head -3`: SIGPIPE killed it (exit 141), with no run.json.
+        with tempfile.TemporaryDirectory() as d:
+            proc = self.start(d, "--set", "coupling.progress_interval=0.2")
+            for _ in range(3):
+                proc.stdout.readline()
+            proc.stdout.close()
+            err = proc.stderr.read()
+            self.assertEqual(proc.wait(timeout=60), 0, err)
+            with open(os.path.join(d, "run.json")) as f:
+                self.assertIn('"status": "interrupted"', f.read())
 
     def test_an_interrupt_while_waiting_for_the_solvers_ends_the_wait_at_once(self):
         # It was seen only after the window loop began, so a solver that never said HELLO held

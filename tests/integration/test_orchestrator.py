@@ -298,6 +298,13 @@ class Faults(unittest.TestCase):
             self.assertIn("protocol version 2.0 is not compatible", p.stderr)
             self.assertFalse(os.path.exists(os.path.join(d, "dem.json")))
 
+    def test_version_mismatch_after_steps_have_run_exits_1(self):
+        # PROTOCOL.md section 9: 2 before any step, else a run-time failure (it was 2 throughout).
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, dem="--fail-at 2 --mode major"))
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("protocol version 2.0 is not compatible", p.stderr)
+
     def test_interrupt_writes_a_final_output_and_exits_cleanly(self):
         # Ctrl-C, and SIGTERM as a batch system sends it before it kills a job.
         for sig in (signal.SIGINT, signal.SIGTERM):
