@@ -392,10 +392,19 @@ void CoupledRun::configure() {
     Message r = expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
     for (const auto& [k, v] : r.meta)
       if (k.rfind("derived.", 0) == 0) derived_[role + "." + k.substr(8)] = v;
-    if (role == "lbm")
-      dt_lbm = r.number("dt");
-    else
-      dt_dem_stable_ = r.number("dt_stable");
+    // A solver's step, which the sub-cycling divides: refused here naming the solver (a NaN went
+    // on to a usage error that named neither, a word to a bare "stod").
+    const char* key = role == "lbm" ? "dt" : "dt_stable";
+    double dt = 0;
+    try {
+      dt = r.number(key);
+    } catch (const cp::ProtocolError& e) {
+      refuse(role, std::string("sent a bad CONFIG reply: ") + e.what());
+    }
+    if (!(std::isfinite(dt) && dt > 0))
+      refuse(role, "sent a CONFIG reply whose " + std::string(key) + " = " + r.text(key) +
+                       " is not a positive time step");
+    (role == "lbm" ? dt_lbm : dt_dem_stable_) = dt;
   }
   sub_ = subcycle(dt_lbm, cfg_.lbm_steps_per_window, dt_dem_stable_, cfg_.end_time);
   std::ostringstream derived;
@@ -426,7 +435,14 @@ void CoupledRun::exchange_static() {
   // The tolerance needs the LBM's lattice spacing; an LBM that does not report it gets every
   // particle every window.
   const auto dx = derived_.find("lbm.dx");
-  move_limit_ = dx == derived_.end() ? 0.0 : cfg_.move_tolerance * std::stod(dx->second);
+  move_limit_ = 0.0;
+  if (dx != derived_.end()) {
+    char* end = nullptr;
+    const double spacing = std::strtod(dx->second.c_str(), &end);
+    if (dx->second.empty() || *end != '\0' || !(std::isfinite(spacing) && spacing > 0))
+      refuse("lbm", "sent derived.dx = '" + dx->second + "', which is not a lattice spacing");
+    move_limit_ = cfg_.move_tolerance * spacing;
+  }
   to_lbm_.reset(kinematics_, move_limit_);
   send("lbm", std::move(s));
   expect("lbm", MessageType::Static, cfg_.step_deadline_s, true);

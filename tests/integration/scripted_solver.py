@@ -46,6 +46,9 @@ class Scripted(hfcp.Participant):
     def configure(self, case, meta):
         meta["dt" if self.role == "lbm" else "dt_stable"] = repr(self.args.dt)
         meta["derived.scripted"] = "1"
+        for item in self.args.config_meta:  # what a faulty solver might reply
+            key, value = item.split("=", 1)
+            meta[key] = value
 
     def set_steps(self, dt, steps_per_window, windows, t0):
         self.dt, self.per_window = dt, steps_per_window
@@ -109,6 +112,8 @@ def main():
     ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
     ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--silent", action="store_true", help="never say HELLO")
+    ap.add_argument("--config-meta", action="append", default=[], metavar="KEY=VALUE",
+                    help="set KEY to VALUE in the CONFIG reply")
     ap.add_argument("--connect", required=True)
     args = ap.parse_args()
     if args.silent:

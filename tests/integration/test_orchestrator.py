@@ -298,6 +298,17 @@ class Faults(unittest.TestCase):
             self.assertIn("protocol version 2.0 is not compatible", p.stderr)
             self.assertFalse(os.path.exists(os.path.join(d, "dem.json")))
 
+    def test_a_config_reply_no_run_can_take_is_refused_naming_the_solver(self):
+        # A NaN step went on to a usage error naming neither solver nor key, a word to "stod".
+        for role, meta, words in (("lbm", "dt=nan", "solver 'lbm' sent a CONFIG reply whose dt = nan"),
+                                  ("dem", "dt_stable=-1", "solver 'dem' sent a CONFIG reply whose dt_stable = -1"),
+                                  ("dem", "dt_stable=abc", "solver 'dem' sent a bad CONFIG reply"),
+                                  ("lbm", "derived.dx=abc", "solver 'lbm' sent derived.dx = 'abc'")):
+            with tempfile.TemporaryDirectory() as d:
+                p, _ = run(write_case(d, **{role: "--config-meta " + meta}))
+                self.assertEqual(p.returncode, 1, p.stderr)
+                self.assertIn(words, p.stderr)
+
     def test_version_mismatch_after_steps_have_run_exits_1(self):
         # PROTOCOL.md section 9: 2 before any step, else a run-time failure (it was 2 throughout).
         with tempfile.TemporaryDirectory() as d:
