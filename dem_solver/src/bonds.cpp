@@ -6,20 +6,20 @@
 
 #include "hf/dem/neighbor_grid.hpp"
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
 void BondParams::validate() const {
   if (!(modulus > 0.0))
-    throw UsageError("bonds: modulus must be > 0 (got " + std::to_string(modulus) + ")");
+    throw UsageError("bonds: modulus must be > 0 (got " + number_text(modulus) + ")");
   if (!(ks_over_kn >= 0.0))
-    throw UsageError("bonds: ks_over_kn must be >= 0 (got " + std::to_string(ks_over_kn) + ")");
+    throw UsageError("bonds: ks_over_kn must be >= 0 (got " + number_text(ks_over_kn) + ")");
   if (!(lambda > 0.0 && lambda <= 1.0))
-    throw UsageError("bonds: lambda must be in (0, 1] (got " + std::to_string(lambda) + ")");
+    throw UsageError("bonds: lambda must be in (0, 1] (got " + number_text(lambda) + ")");
   if (!(tensile_strength > 0.0) || !(shear_strength > 0.0))
     throw UsageError("bonds: tensile_strength and shear_strength must be > 0 (got " +
-                     std::to_string(tensile_strength) + ", " + std::to_string(shear_strength) +
-                     ")");
+                     number_text(tensile_strength) + ", " + number_text(shear_strength) + ")");
 }
 
 Bond make_bond(const Particles& p, const BondParams& params, std::uint32_t i, std::uint32_t j) {
@@ -51,8 +51,7 @@ Bond make_bond(const Particles& p, const BondParams& params, std::uint32_t i, st
 std::vector<Bond> make_bonds(const Particles& p, const BondParams& params, double gap_tolerance) {
   params.validate();
   if (!(gap_tolerance >= 0.0))
-    throw UsageError("bonds: gap tolerance must be >= 0 (got " + std::to_string(gap_tolerance) +
-                     ")");
+    throw UsageError("bonds: gap tolerance must be >= 0 (got " + number_text(gap_tolerance) + ")");
   std::vector<Bond> bonds;
   for (const auto& [i, j] : pairs_within_gap(p, gap_tolerance))
     bonds.push_back(make_bond(p, params, i, j));

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
@@ -17,15 +18,14 @@ void ContactLaw::validate() const {
   if (!(modulus > 0.0) && !(kn > 0.0))
     throw UsageError(
         "contact law: give a positive normal stiffness kn or contact modulus (got kn = " +
-        std::to_string(kn) + ", modulus = " + std::to_string(modulus) + ")");
+        number_text(kn) + ", modulus = " + number_text(modulus) + ")");
   if (!(ks_over_kn >= 0.0))
-    throw UsageError("contact law: ks_over_kn must be >= 0 (got " + std::to_string(ks_over_kn) +
-                     ")");
+    throw UsageError("contact law: ks_over_kn must be >= 0 (got " + number_text(ks_over_kn) + ")");
   if (!(damping_ratio >= 0.0 && damping_ratio < 1.0))
     throw UsageError("contact law: damping_ratio must be in [0, 1) (got " +
-                     std::to_string(damping_ratio) + ")");
+                     number_text(damping_ratio) + ")");
   if (!(friction >= 0.0))
-    throw UsageError("contact law: friction must be >= 0 (got " + std::to_string(friction) + ")");
+    throw UsageError("contact law: friction must be >= 0 (got " + number_text(friction) + ")");
 }
 
 ContactPair make_contact_pair(const ContactLaw& law, const Particles& p, std::uint32_t i,

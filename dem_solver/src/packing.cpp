@@ -9,16 +9,17 @@
 #include "hf/dem/neighbor_grid.hpp"
 #include "hf/dem/particles.hpp"
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
 void PackingParams::validate() const {
   if (!(width > 0.0 && height > 0.0)) throw UsageError("packing: width and height must be > 0");
   if (!(r_min > 0.0 && r_max >= r_min))
-    throw UsageError("packing: need 0 < r_min <= r_max (got " + std::to_string(r_min) + ", " +
-                     std::to_string(r_max) + ")");
+    throw UsageError("packing: need 0 < r_min <= r_max (got " + number_text(r_min) + ", " +
+                     number_text(r_max) + ")");
   if (2.0 * r_max > std::min(width, height))
-    throw UsageError("packing: r_max " + std::to_string(r_max) + " too large for the rectangle");
+    throw UsageError("packing: r_max " + number_text(r_max) + " too large for the rectangle");
   if (!(hole_radius >= 0.0)) throw UsageError("packing: hole_radius must be >= 0");
   if (max_failures < 1) throw UsageError("packing: max_failures must be >= 1");
   if (!(contact_tolerance >= 0.0)) throw UsageError("packing: contact_tolerance must be >= 0");

@@ -4,13 +4,14 @@
 #include <cmath>
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
 void Particles::add(double px, double py, double radius, double rho) {
   if (!(radius > 0.0) || !(rho > 0.0))
     throw UsageError("particle radius and density must be positive (got r = " +
-                     std::to_string(radius) + ", rho = " + std::to_string(rho) + ")");
+                     number_text(radius) + ", rho = " + number_text(rho) + ")");
   const double mass = rho * M_PI * radius * radius; // per unit thickness
   id.push_back(static_cast<std::int64_t>(x.size()));
   x.push_back(px);

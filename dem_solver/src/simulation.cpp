@@ -8,17 +8,18 @@
 #include "hf/dem/critical_step.hpp"
 #include "hf/dem/neighbor_grid.hpp"
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
 void SimulationParams::validate() const {
   if (!(time_step >= 0.0))
-    throw UsageError("time_step must be >= 0 (got " + std::to_string(time_step) + ")");
+    throw UsageError("time_step must be >= 0 (got " + number_text(time_step) + ")");
   if (!(safety_factor > 0.0 && safety_factor <= 1.0))
-    throw UsageError("safety_factor must be in (0, 1] (got " + std::to_string(safety_factor) + ")");
+    throw UsageError("safety_factor must be in (0, 1] (got " + number_text(safety_factor) + ")");
   if (!(local_damping >= 0.0 && local_damping < 1.0))
-    throw UsageError("local_damping must be in [0, 1) (got " + std::to_string(local_damping) + ")");
-  if (!(skin >= 0.0)) throw UsageError("skin must be >= 0 (got " + std::to_string(skin) + ")");
+    throw UsageError("local_damping must be in [0, 1) (got " + number_text(local_damping) + ")");
+  if (!(skin >= 0.0)) throw UsageError("skin must be >= 0 (got " + number_text(skin) + ")");
   if (energy_every < 0)
     throw UsageError("energy_every must be >= 0 (got " + std::to_string(energy_every) + ")");
 }
@@ -265,14 +266,14 @@ void System::step(std::int64_t n) {
             !std::isfinite(p_.vy[i]) || !std::isfinite(p_.omega[i]))
           throw RunError("particle " + std::to_string(p_.id[i]) +
                          " has a non-finite state at step " + std::to_string(step_) +
-                         " (t = " + std::to_string(time()) +
+                         " (t = " + number_text(time()) +
                          "): the run is unstable; lower the time step or check the stiffnesses");
       // A state can stay finite while the energies it implies overflow (stiff springs). Summing
       // every contact and bond costs a step's worth, so not at every call's end (a coupled run
       // calls once per window); every output checks its energies anyway.
       if ((step_ & 1023) == 0 && !std::isfinite(energy().total()))
         throw RunError("the energy overflowed at step " + std::to_string(step_) +
-                       " (t = " + std::to_string(time()) +
+                       " (t = " + number_text(time()) +
                        "): the run is unstable; lower the time step (dem.safety_factor) or check "
                        "the stiffnesses");
     }

@@ -5,23 +5,24 @@
 #include <string>
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 namespace hf::dem {
 
 void Wall::validate() const {
   const double norm = std::hypot(nx, ny);
   if (std::abs(norm - 1.0) > 1e-9)
-    throw UsageError("wall: the normal must be a unit vector (|n| = " + std::to_string(norm) + ")");
+    throw UsageError("wall: the normal must be a unit vector (|n| = " + number_text(norm) + ")");
   if (!(kn >= 0.0) || !(friction >= 0.0)) throw UsageError("wall: kn and friction must be >= 0");
   if (mode == WallMode::Servo) {
     if (!(length > 0.0))
       throw UsageError("wall: a servo wall needs its loaded length > 0 (got " +
-                       std::to_string(length) + ")");
+                       number_text(length) + ")");
     if (!(target_stress >= 0.0) || !(servo_gain >= 0.0))
       throw UsageError("wall: servo target_stress and servo_gain must be >= 0");
     if (!(max_speed > 0.0) || !std::isfinite(max_speed))
       throw UsageError("wall: a servo wall needs a finite max_speed > 0 (got " +
-                       std::to_string(max_speed) + ")");
+                       number_text(max_speed) + ")");
   }
 }
 

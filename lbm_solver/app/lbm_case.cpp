@@ -2,6 +2,7 @@
 #include "hf/errors.hpp"
 #include "hf/h5_read.hpp"
 #include "hf/memory_limit.hpp"
+#include "hf/number_text.hpp"
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -64,8 +65,8 @@ Schema injection_schema() {
 
 // "[x0, x1] x [y0, y1]", the domain in model units.
 std::string domain_text(const LbmCase& lc, double width, double height) {
-  return "[" + std::to_string(lc.x0) + ", " + std::to_string(lc.x0 + width) + "] x [" +
-         std::to_string(lc.y0) + ", " + std::to_string(lc.y0 + height) + "]";
+  return "[" + number_text(lc.x0) + ", " + number_text(lc.x0 + width) + "] x [" +
+         number_text(lc.y0) + ", " + number_text(lc.y0 + height) + "]";
 }
 
 } // namespace
@@ -159,7 +160,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
   mu.dt = s.real("dt");
   if ((mu.tau > 0) == (mu.dt > 0)) s.fail("tau", "or dt: give exactly one of them");
   if (s.given("tau") && !(mu.tau > 0.5))
-    s.fail("tau", "= " + std::to_string(mu.tau) + " must be above 1/2");
+    s.fail("tau", "= " + number_text(mu.tau) + " must be above 1/2");
   mu.nu = s.real("nu");
   mu.rho = s.real("rho");
   mu.velocity = s.real("velocity");
@@ -254,7 +255,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
         (x[0] - r < lc.x0 - tol || x[0] + r > lc.x0 + width + tol || x[1] - r < lc.y0 - tol ||
          x[1] + r > lc.y0 + height + tol) &&
         !(lc.sides[0].kind == BoundaryKind::Periodic || lc.sides[2].kind == BoundaryKind::Periodic))
-      d.fail("x", "puts the disc (radius " + std::to_string(r) + ") outside the domain " +
+      d.fail("x", "puts the disc (radius " + number_text(r) + ") outside the domain " +
                       domain_text(lc, width, height));
     Disc disc;
     disc.x = lc.to_lattice_x(x[0]);

@@ -2,6 +2,7 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/errors.hpp"
 #include "hf/interrupt.hpp"
+#include "hf/number_text.hpp"
 #include "hf/output_schema.hpp"
 #include "hf/step_count.hpp"
 #include <chrono>
@@ -117,8 +118,8 @@ public:
 
   void set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) override {
     if (!(std::abs(dt - case_.units->dt()) <= 1e-12 * case_.units->dt()))
-      throw UsageError("the orchestrator imposes an LBM step of " + std::to_string(dt) +
-                       " but the lattice's is " + std::to_string(case_.units->dt()) +
+      throw UsageError("the orchestrator imposes an LBM step of " + number_text(dt) +
+                       " but the lattice's is " + number_text(case_.units->dt()) +
                        " (fixed by dx, tau and nu)");
     // The output is created only when the run really starts: a --check must not wipe a run.
     std::filesystem::create_directories(run_dir_);
@@ -137,10 +138,10 @@ public:
                              set.omega[k], set.radius[k]);
       // A radius or place no disc of this lattice can have is a message at fault, not a state.
       if (!(d.radius > 0 && d.radius <= double(p.nx + p.ny)) || !on_lattice(d))
-        throw cp::ProtocolError(
-            "STATIC: particle " + std::to_string(k) + " of radius " +
-            std::to_string(set.radius[k]) + " at (" + std::to_string(set.x[2 * k]) + ", " +
-            std::to_string(set.x[2 * k + 1]) + ") is not a disc that fits on the lattice");
+        throw cp::ProtocolError("STATIC: particle " + std::to_string(k) + " of radius " +
+                                number_text(set.radius[k]) + " at (" + number_text(set.x[2 * k]) +
+                                ", " + number_text(set.x[2 * k + 1]) +
+                                ") is not a disc that fits on the lattice");
       discs.push_back(d);
     }
     for (const Disc& d : discs) lat_->add_disc(d);
@@ -236,16 +237,16 @@ private:
              " ";
     };
     if (!on_lattice(d))
-      throw RunError(who() + "is at (" + std::to_string(case_.x0 + d.x * u.dx()) + ", " +
-                     std::to_string(case_.y0 + d.y * u.dx()) +
+      throw RunError(who() + "is at (" + number_text(case_.x0 + d.x * u.dx()) + ", " +
+                     number_text(case_.y0 + d.y * u.dx()) +
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
     // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
     const double mach = std::sqrt(d.vx * d.vx + d.vy * d.vy) / std::sqrt(d2q9::cs2);
     if (!(mach <= p.max_mach))
       throw RunError(who() + "moves at " +
-                     std::to_string(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +
-                     std::to_string(mach) + " on the lattice (limit " + std::to_string(p.max_mach) +
+                     number_text(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +
+                     number_text(mach) + " on the lattice (limit " + number_text(p.max_mach) +
                      "): the fluid cannot follow it; lower the forces that drive it, or tau (a "
                      "shorter LBM step)");
   }

@@ -5,6 +5,7 @@
 #include "link_geometry.hpp"
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -80,9 +81,9 @@ template <typename T> void Lattice<T>::move_discs() {
     if (periodic_y()) py_[k] -= ny_ * std::floor(py_[k] / ny_);
     if (px_[k] < 0.0 || px_[k] > nx_ || py_[k] < 0.0 || py_[k] > ny_)
       throw RunError("lbm: disc " + std::to_string(k) + " left the lattice at step " +
-                     std::to_string(step_) + " (centre " + std::to_string(px_[k]) + ", " +
-                     std::to_string(py_[k]) + " in lattice units, speed " +
-                     std::to_string(std::hypot(pvx_[k], pvy_[k])) +
+                     std::to_string(step_) + " (centre " + number_text(px_[k]) + ", " +
+                     number_text(py_[k]) + " in lattice units, speed " +
+                     number_text(std::hypot(pvx_[k], pvy_[k])) +
                      " nodes per step): it moves too fast for the lattice or went through a wall; "
                      "lower the particle's speed or the DEM time step");
     travel(k, std::sqrt(pvx_[k] * pvx_[k] + pvy_[k] * pvy_[k]));

@@ -3,6 +3,7 @@
 #include "hf/lbm/lattice.hpp"
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,7 @@ template <typename T> void Lattice<T>::set_injection(const Injection& inj) {
         region_.push_back(static_cast<std::int32_t>(index(i, j)));
     }
   if (inj.mode != InjectionMode::None && region_.empty())
-    throw UsageError("lbm: injection radius " + std::to_string(inj.radius) +
+    throw UsageError("lbm: injection radius " + number_text(inj.radius) +
                      " contains no lattice node");
   ramp_start_ = region_pressure();
   ramp_step0_ = step_;

@@ -2,6 +2,7 @@
 #include "hf/lbm/lattice.hpp"
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 #include <omp.h>
 
@@ -49,17 +50,16 @@ void validate(const LatticeParams& p) {
   require(p.nx >= 2 && p.ny >= 2, "nx and ny must be at least 2 (got " + std::to_string(p.nx) +
                                       " x " + std::to_string(p.ny) + ")");
   require(std::isfinite(p.tau) && p.tau > 0.5,
-          "tau must be greater than 1/2 (got " + std::to_string(p.tau) + ")");
+          "tau must be greater than 1/2 (got " + number_text(p.tau) + ")");
   require(p.collision != Collision::Trt || (std::isfinite(p.magic) && p.magic > 0.0),
-          "TRT magic parameter must be positive (got " + std::to_string(p.magic) + ")");
+          "TRT magic parameter must be positive (got " + number_text(p.magic) + ")");
   require(std::isfinite(p.rho0) && p.rho0 > 0.0, "rho0 must be positive");
   require(std::isfinite(p.body_force[0]) && std::isfinite(p.body_force[1]),
           "body_force must be finite");
   require(std::isfinite(p.max_mach) && p.max_mach > 0.0, "max_mach must be positive");
   require(p.threads >= 0, "threads must be 0 (default) or positive");
   require(std::isfinite(p.pore_wake) && p.pore_wake > 0.0 && p.pore_wake <= 0.5,
-          "pore_wake must be in (0, 0.5] lattice spacings (got " + std::to_string(p.pore_wake) +
-              ")");
+          "pore_wake must be in (0, 0.5] lattice spacings (got " + number_text(p.pore_wake) + ")");
 }
 
 } // namespace
@@ -98,9 +98,9 @@ template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundar
   require(std::isfinite(b.velocity[0]) && std::isfinite(b.velocity[1]),
           name + ": velocity must be finite");
   const double speed = std::hypot(b.velocity[0], b.velocity[1]);
-  require(speed * std::sqrt(3.0) < params_.max_mach, name + ": velocity " + std::to_string(speed) +
+  require(speed * std::sqrt(3.0) < params_.max_mach, name + ": velocity " + number_text(speed) +
                                                          " exceeds the Mach limit " +
-                                                         std::to_string(params_.max_mach));
+                                                         number_text(params_.max_mach));
   require(b.kind != BoundaryKind::Pressure || (std::isfinite(b.rho) && b.rho > 0.0),
           name + ": pressure density rho must be positive");
   sides_[static_cast<int>(side)] = b;
@@ -137,7 +137,7 @@ template <typename T> int Lattice<T>::add_disc(const Disc& d) {
   require(std::isfinite(d.radius) && d.radius > 0.0, name + ": radius must be positive");
   require(std::isfinite(d.x) && std::isfinite(d.y) && d.x >= 0.0 && d.x <= nx_ && d.y >= 0.0 &&
               d.y <= ny_,
-          name + ": centre (" + std::to_string(d.x) + ", " + std::to_string(d.y) +
+          name + ": centre (" + number_text(d.x) + ", " + number_text(d.y) +
               ") outside the domain [0, " + std::to_string(nx_) + "] x [0, " + std::to_string(ny_) +
               "]");
   require(std::isfinite(d.vx) && std::isfinite(d.vy) && std::isfinite(d.omega),

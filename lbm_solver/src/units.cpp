@@ -2,6 +2,7 @@
 #include "hf/lbm/units.hpp"
 
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -14,18 +15,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw UsageError("lbm units: " + what);
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 } // namespace
 
 UnitConverter::UnitConverter(const ModelUnits& u) : u_(u) {
-  require(std::isfinite(u.dx) && u.dx > 0.0, "dx must be positive (got " + num(u.dx) + ")");
-  require(std::isfinite(u.nu) && u.nu > 0.0, "nu must be positive (got " + num(u.nu) + ")");
-  require(std::isfinite(u.rho) && u.rho > 0.0, "rho must be positive (got " + num(u.rho) + ")");
+  require(std::isfinite(u.dx) && u.dx > 0.0, "dx must be positive (got " + number_text(u.dx) + ")");
+  require(std::isfinite(u.nu) && u.nu > 0.0, "nu must be positive (got " + number_text(u.nu) + ")");
+  require(std::isfinite(u.rho) && u.rho > 0.0,
+          "rho must be positive (got " + number_text(u.rho) + ")");
   require((u.dt > 0.0) != (u.tau > 0.0), "give exactly one of dt and tau");
   require(std::isfinite(u.velocity) && u.velocity >= 0.0, "velocity must be non-negative");
   require(std::isfinite(u.length) && u.length >= 0.0, "length must be non-negative");
@@ -37,15 +33,16 @@ UnitConverter::UnitConverter(const ModelUnits& u) : u_(u) {
   } else {
     require(std::isfinite(u.tau), "tau must be finite");
     tau_ = u.tau;
-    require(tau_ > 0.5, "tau must be greater than 1/2 (got " + num(tau_) + ")");
+    require(tau_ > 0.5, "tau must be greater than 1/2 (got " + number_text(tau_) + ")");
     dt_ = (tau_ - 0.5) * u.dx * u.dx / (3.0 * u.nu);
   }
-  require(tau_ >= u.tau_min, "tau = " + num(tau_) + " is below the limit " + num(u.tau_min) +
+  require(tau_ >= u.tau_min, "tau = " + number_text(tau_) + " is below the limit " +
+                                 number_text(u.tau_min) +
                                  " (too close to 1/2): raise dt or the viscosity, or refine less");
   // What lowers it depends on what the case holds fixed: Mach = u dt sqrt(3) / dx, and at a given
   // tau dt goes as dx^2, so Mach as (tau - 1/2) dx.
-  require(mach() <= u.mach_max, "lattice Mach number " + num(mach()) + " exceeds the limit " +
-                                    num(u.mach_max) +
+  require(mach() <= u.mach_max, "lattice Mach number " + number_text(mach()) +
+                                    " exceeds the limit " + number_text(u.mach_max) +
                                     (u.dt > 0.0 ? ": reduce dt"
                                                 : ": lower tau or refine dx (at a given tau the "
                                                   "Mach number goes as dx)"));

@@ -1,5 +1,6 @@
 #include "subcycling.hpp"
 #include "hf/errors.hpp"
+#include "hf/number_text.hpp"
 #include <cmath>
 #include <string>
 
@@ -8,8 +9,8 @@ namespace hf::orch {
 Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_dem_stable,
                     double end_time) {
   if (!(dt_lbm > 0) || !(dt_dem_stable > 0))
-    throw UsageError("sub-cycling needs positive steps (LBM " + std::to_string(dt_lbm) +
-                     ", stable DEM " + std::to_string(dt_dem_stable) + ")");
+    throw UsageError("sub-cycling needs positive steps (LBM " + number_text(dt_lbm) +
+                     ", stable DEM " + number_text(dt_dem_stable) + ")");
   if (lbm_steps_per_window < 1)
     throw UsageError("[coupling] lbm_steps_per_window must be at least 1");
   Subcycling s;
@@ -20,9 +21,9 @@ Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_
   // loop below would not end): refused, with both steps.
   const double dem_steps = std::ceil(s.dt_window / dt_dem_stable);
   if (!(dem_steps <= 1e9))
-    throw UsageError("a coupling window of " + std::to_string(s.dt_window) +
-                     " (model time) needs " + std::to_string(dem_steps) +
-                     " DEM steps of the stable " + std::to_string(dt_dem_stable) +
+    throw UsageError("a coupling window of " + number_text(s.dt_window) + " (model time) needs " +
+                     number_text(dem_steps) + " DEM steps of the stable " +
+                     number_text(dt_dem_stable) +
                      ", more than 1e9: the DEM's contacts or bonds are far too stiff for the "
                      "lattice's step (check [dem.contact] kn and [dem.bonds] modulus)");
   s.dem_steps = std::max<std::int64_t>(1, std::int64_t(dem_steps));
@@ -31,8 +32,8 @@ Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_
   s.dt_dem = s.dt_window / double(s.dem_steps);
   const double windows = std::ceil(end_time / s.dt_window * (1 - 1e-12));
   if (!(windows >= 1) || windows > 1e12)
-    throw UsageError("[coupling] end_time " + std::to_string(end_time) + " gives " +
-                     std::to_string(windows) + " windows of " + std::to_string(s.dt_window));
+    throw UsageError("[coupling] end_time " + number_text(end_time) + " gives " +
+                     number_text(windows) + " windows of " + number_text(s.dt_window));
   s.windows = std::int64_t(windows);
   return s;
 }

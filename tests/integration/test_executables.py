@@ -75,9 +75,9 @@ class LbmSolver(unittest.TestCase):
         for args, words in [
                 ([case("poiseuille", "case.toml"), "--check", "--set",
                   "lbm.disc=[{x=[0.06,50.0],r=0.01}]"],  # periodic sides: no edge check
-                 "[lbm.disc] x puts the disc's centre outside the domain [0.000000, 0.125000]"),
+                 "[lbm.disc] x puts the disc's centre outside the domain [0, 0.125] x [0, 1]"),
                 (borehole + ["--set", "lbm.injection.center=[30.0,12.5]"],
-                 "[lbm.injection] center lies outside the domain [0.000000, 25.000000]"),
+                 "[lbm.injection] center lies outside the domain [0, 25]"),
                 (borehole + ["--set", "lbm.injection.radius=1e-9"],
                  "[lbm.injection] radius = 1e-09 holds no lattice node (dx = 0.0625)"),
                 ([case("poiseuille", "case.toml"), "--check", "--set", "lbm.gravity=[inf, 0.0]"],

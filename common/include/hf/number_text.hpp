@@ -1,0 +1,15 @@
+// A number in a message: six significant digits, in exponent form when it is large or small
+// (std::to_string's fixed form printed 1e300 as 301 digits and 1e-9 as 0.000000).
+#pragma once
+#include <cstdio>
+#include <string>
+
+namespace hf {
+
+inline std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+} // namespace hf
