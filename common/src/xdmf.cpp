@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace hf {
 namespace {
@@ -94,6 +95,36 @@ std::string spatial_collection(const std::string& name, const std::vector<std::s
                   "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n" + time_tag(time);
   for (const auto& g : grids) s += g;
   return s + "</Grid>\n";
+}
+
+std::string xml_fault(const std::string& xml) {
+  std::vector<std::string> open;
+  std::size_t i = 0;
+  while ((i = xml.find('<', i)) != std::string::npos) {
+    // The tag's end: the first '>' outside quotes.
+    std::size_t end = i + 1;
+    char quote = 0;
+    for (; end < xml.size() && (quote || xml[end] != '>'); ++end)
+      if (quote ? xml[end] == quote : xml[end] == '"' || xml[end] == '\'')
+        quote = quote ? 0 : xml[end];
+    if (end >= xml.size()) return "a tag from offset " + std::to_string(i) + " never ends";
+    const std::string tag = xml.substr(i + 1, end - i - 1);
+    i = end + 1;
+    if (tag.empty()) return "an empty tag <>";
+    if (tag[0] == '?' || tag[0] == '!') continue; // a declaration or a comment
+    const bool closing = tag[0] == '/', empty = tag.back() == '/';
+    const std::size_t from = closing ? 1 : 0;
+    const std::string name = tag.substr(from, tag.find_first_of(" \t\n\r/", from) - from);
+    if (name.empty()) return "a tag without a name: <" + tag + ">";
+    if (closing) {
+      if (open.empty() || open.back() != name)
+        return "</" + name + "> closes " + (open.empty() ? "nothing" : "<" + open.back() + ">");
+      open.pop_back();
+    } else if (!empty) {
+      open.push_back(name);
+    }
+  }
+  return open.empty() ? "" : "<" + open.back() + "> is never closed";
 }
 
 void write_xdmf(const std::string& path, const std::string& name,

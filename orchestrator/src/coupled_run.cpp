@@ -529,7 +529,11 @@ void CoupledRun::output(std::int64_t windows_done) {
   for (const std::string role : kRoles) {
     Message r = expect(role, MessageType::Output, cfg_.step_deadline_s, true);
     const auto it = r.meta.find("xdmf");
-    if (it != r.meta.end()) grids.push_back(it->second);
+    if (it == r.meta.end()) continue;
+    const std::string fault = xml_fault(it->second);
+    if (!fault.empty())
+      refuse(role, "sent an OUTPUT reply whose xdmf is not well-formed XML: " + fault);
+    grids.push_back(it->second);
   }
   char name[32];
   std::snprintf(name, sizeof name, "step_%08lld", static_cast<long long>(windows_done));

@@ -79,3 +79,17 @@ TEST(Xdmf, LatticeIsAOneLayer3DCoRectMeshAndTheFileIsReplacedWhole) {
   EXPECT_EQ(grids, 2u);
   std::remove(path.c_str());
 }
+
+// What run.xmf takes from a solver: the grids the solvers write pass, broken ones say why.
+TEST(Xdmf, XmlFaultFindsWhatBreaksAFragment) {
+  const std::string grid =
+      hf::lattice_grid("fluid", 4, 3, 0.5, 0.0, 0.0, {{"u", "lbm.h5:/fields/00000000/u", 3}}, 1.0);
+  const std::string points = hf::points_grid("particles", 3, "dem.h5:/x", "dem.h5:/conn", {}, 1.0);
+  EXPECT_EQ(hf::xml_fault(grid), "") << grid;
+  EXPECT_EQ(hf::xml_fault(hf::spatial_collection("step", {grid, points}, 1.0)), "");
+  EXPECT_EQ(hf::xml_fault("<Grid Name=\"a>b\"><!-- x --><Time Value=\"1\"/></Grid>"), "");
+  EXPECT_EQ(hf::xml_fault("<Grid Name=\"x\"><oops></Grid>"), "</Grid> closes <oops>");
+  EXPECT_EQ(hf::xml_fault("<Grid><Time/>"), "<Grid> is never closed");
+  EXPECT_EQ(hf::xml_fault("</Grid>"), "</Grid> closes nothing");
+  EXPECT_EQ(hf::xml_fault("<Grid Name=\"x></Grid>"), "a tag from offset 0 never ends");
+}

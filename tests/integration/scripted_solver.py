@@ -86,6 +86,9 @@ class Scripted(hfcp.Participant):
             result.major = hfcp.MAJOR + 1
         return result
 
+    def output(self, window, t, index):
+        return '<Grid Name="scripted"><oops></Grid>' if self.args.broken_xdmf else ""
+
     def finish(self, reason):
         if self.args.counts:
             with open(self.args.counts, "w") as f:
@@ -112,6 +115,7 @@ def main():
     ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
     ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--silent", action="store_true", help="never say HELLO")
+    ap.add_argument("--broken-xdmf", action="store_true", help="answer OUTPUT with a grid whose tags cross")
     ap.add_argument("--config-meta", action="append", default=[], metavar="KEY=VALUE",
                     help="set KEY to VALUE in the CONFIG reply")
     ap.add_argument("--connect", required=True)

@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 import unittest
+import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPTED = "/usr/bin/python3 " + os.path.join(HERE, "scripted_solver.py")
@@ -308,6 +309,17 @@ class Faults(unittest.TestCase):
                 p, _ = run(write_case(d, **{role: "--config-meta " + meta}))
                 self.assertEqual(p.returncode, 1, p.stderr)
                 self.assertIn(words, p.stderr)
+
+    def test_a_grid_that_is_not_xml_is_refused_and_run_xmf_stays_whole(self):
+        # It went into run.xmf as it came, which no reader could then open, and the run exited 0.
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, lbm="--broken-xdmf"))
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("solver 'lbm' sent an OUTPUT reply whose xdmf is not well-formed XML: "
+                          "</Grid> closes <oops>", p.stderr)
+            path = os.path.join(d, "run", "run.xmf")
+            if os.path.exists(path):
+                ET.parse(path)
 
     def test_version_mismatch_after_steps_have_run_exits_1(self):
         # PROTOCOL.md section 9: 2 before any step, else a run-time failure (it was 2 throughout).
