@@ -85,7 +85,9 @@ class DriveSolvers(unittest.TestCase):
         self.assertEqual((done.type, done.reply), (hfcp.FINISH, True))
         self.assertEqual(proc.wait(timeout=10), 0, proc.stderr.read())
 
-    def test_dem_solver_takes_forces_and_returns_kinematics(self):
+    def configured_dem(self):
+        """A dem_solver through HELLO and both CONFIGs on two_discs (windows of 10 steps of half
+        its stable step); returns the process, that stable step and its STATIC message."""
         proc = self.start("dem_solver")
         r = self.router
         reply = handshake(r, "dem", os.path.join(ROOT, "cases", "two_discs", "case.toml"), self.tmp.name)
@@ -94,6 +96,11 @@ class DriveSolvers(unittest.TestCase):
                                                       "steps_per_window": "10", "windows": "3", "t0": "0"}))
         self.assertTrue(r.receive()[1].reply)
         _, static = r.receive()
+        return proc, dt, static
+
+    def test_dem_solver_takes_forces_and_returns_kinematics(self):
+        proc, dt, static = self.configured_dem()
+        r = self.router
         self.assertEqual((static.type, static.item_count), (hfcp.STATIC, 2))
         x0 = static.array("x", np.float64, 2).copy()
         # A fluid force pushing both discs along +y.
@@ -145,14 +152,8 @@ class DriveSolvers(unittest.TestCase):
     def test_forces_of_a_window_before_the_first_are_refused(self):
         # Window 0 with forces_window = -1 passed the "this one or the one before" check and read
         # the velocities of a window start never stored (and broke bonds it should not have).
-        proc = self.start("dem_solver")
+        proc, _, _ = self.configured_dem()
         r = self.router
-        reply = handshake(r, "dem", os.path.join(ROOT, "cases", "two_discs", "case.toml"), self.tmp.name)
-        dt = float(reply.text("dt_stable"))
-        r.send("dem", hfcp.Message(hfcp.CONFIG, meta={"stage": "steps", "dt": repr(dt / 2),
-                                                      "steps_per_window": "10", "windows": "3", "t0": "0"}))
-        self.assertTrue(r.receive()[1].reply)
-        r.receive()  # STATIC
         r.send("dem", hfcp.Message(hfcp.STEP, window=0, meta={"t": "0", "forces_window": "-1"}, arrays={
             "index": np.arange(2, dtype=np.uint32), "force": np.zeros((2, 2)), "torque": np.zeros(2),
             "drag": np.ones((2, 2))}))
