@@ -66,12 +66,13 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const std::string dir = run_folder(c, "_dem");
   std::filesystem::create_directories(dir);
   DemOutput out(dir, c.text());
+  // Ctrl-C, SIGTERM or a closed output pipe from here on: a final output, then exit 0.
+  const InterruptGuard guard;
   apply_external(sys, dc.gravity, {}, {}, {});
   std::int64_t index = 0;
   out.write(sys, index++, sys.time(), {}, {});
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
-  const InterruptGuard guard; // Ctrl-C or SIGTERM: a final output, then exit 0
   for (std::int64_t done = 0; done < steps;) {
     const std::int64_t chunk = std::min({dc.series_every, steps - done, every - done % every});
     sys.step(chunk);

@@ -38,6 +38,8 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
   const std::string dir = run_folder(c, "_lbm");
   std::filesystem::create_directories(dir);
   LbmOutput out(dir, c.text(), lc);
+  // Ctrl-C, SIGTERM or a closed output pipe from here on: a final output, then exit 0.
+  const InterruptGuard guard;
   std::FILE* series = std::fopen((dir + "/lbm_series.csv").c_str(), "w");
   if (!series) throw RunError(dir + "/lbm_series.csv: cannot create");
   std::fprintf(series, "time,step,max_mach,mass,injected_mass,region_pressure");
@@ -47,7 +49,6 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
   out.write(*lat, index++, 0.0, {});
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
-  const InterruptGuard guard; // Ctrl-C or SIGTERM: a final output, then exit 0
   try {
     for (std::int64_t done = 0; done < steps;) {
       const std::int64_t chunk = std::min({lc.series_every, steps - done, every - done % every});
