@@ -12,14 +12,15 @@ std::string endpoint_fault(const std::string& endpoint, bool bind) {
   if (colon <= 6 || colon + 1 == endpoint.size()) return "needs tcp://HOST:PORT";
   const std::string port = endpoint.substr(colon + 1);
   if (port == "*") return bind ? "" : "needs a port to connect to, not *";
-  const std::string bad = "port " + port + " is not a number from 1 to 65535";
+  const std::string bad = "port " + port + " is not a number from 0 to 65535";
   long value = 0;
   for (const char c : port) {
     if (!std::isdigit(static_cast<unsigned char>(c))) return bad;
     value = 10 * value + (c - '0');
     if (value > 65535) return bad;
   }
-  return value >= 1 ? "" : bad;
+  if (value == 0) return bind ? "" : "needs a port to connect to, not 0"; // bound: any free port
+  return "";
 }
 
 } // namespace hf

@@ -30,7 +30,7 @@ H5Array read_h5_array(const std::string& file, const std::string& dataset,
   try {
     if (check) check(a.dims); // its own message, naming what it needs
     const std::string refused = memory_shortfall(8 * n);
-    if (!refused.empty()) throw UsageError(file + ": " + dataset + " " + refused);
+    if (!refused.empty()) throw UsageError(file + ": " + dataset + " needs " + refused);
   } catch (...) {
     close();
     throw;

@@ -7,8 +7,11 @@ namespace hf {
 namespace {
 volatile std::sig_atomic_t caught = 0; // what a signal handler may write
 
-extern "C" void on_signal(int) {
+// The first asks the run to end after its step at hand; a second Ctrl-C or SIGTERM, which a step
+// or window that takes long may need, stops it at once (a closed pipe stays closed: ignored).
+extern "C" void on_signal(int sig) {
   caught = 1;
+  std::signal(sig, sig == SIGPIPE ? SIG_IGN : SIG_DFL);
 }
 } // namespace
 

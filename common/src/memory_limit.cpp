@@ -14,7 +14,7 @@ std::string memory_shortfall(double bytes) {
   const double have = physical_memory_bytes();
   if (!(bytes > have) || !(have > 0)) return "";
   char text[128];
-  std::snprintf(text, sizeof text, "needs %.3g GB, more than this machine's %.3g GB of memory",
+  std::snprintf(text, sizeof text, "%.3g GB, more than this machine's %.3g GB of memory",
                 bytes * 1e-9, have * 1e-9);
   return text;
 }

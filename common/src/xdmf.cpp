@@ -1,8 +1,10 @@
 #include "hf/xdmf.hpp"
 #include "hf/errors.hpp"
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 namespace hf {
@@ -101,6 +103,19 @@ std::string xml_fault(const std::string& xml) {
   std::vector<std::string> open;
   std::size_t i = 0;
   while ((i = xml.find('<', i)) != std::string::npos) {
+    // Comments, declarations and character data are passed whole: quotes mean nothing in them.
+    bool skipped = false;
+    for (const auto& [open_text, close_text] :
+         {std::pair<const char*, const char*>{"<!--", "-->"}, {"<![CDATA[", "]]>"}, {"<?", "?>"}})
+      if (xml.compare(i, std::strlen(open_text), open_text) == 0) {
+        const std::size_t end = xml.find(close_text, i + std::strlen(open_text));
+        if (end == std::string::npos)
+          return std::string(open_text) + " from offset " + std::to_string(i) + " never ends";
+        i = end + std::strlen(close_text);
+        skipped = true;
+        break;
+      }
+    if (skipped) continue;
     // The tag's end: the first '>' outside quotes.
     std::size_t end = i + 1;
     char quote = 0;
@@ -111,7 +126,7 @@ std::string xml_fault(const std::string& xml) {
     const std::string tag = xml.substr(i + 1, end - i - 1);
     i = end + 1;
     if (tag.empty()) return "an empty tag <>";
-    if (tag[0] == '?' || tag[0] == '!') continue; // a declaration or a comment
+    if (tag[0] == '!') continue; // a document type
     const bool closing = tag[0] == '/', empty = tag.back() == '/';
     const std::size_t from = closing ? 1 : 0;
     const std::string name = tag.substr(from, tag.find_first_of(" \t\n\r/", from) - from);

@@ -191,14 +191,13 @@ LbmCase read_lbm_case(const CaseFile& c) {
   p.body_force = {p.rho0 * u.acceleration_to_lattice(g[0]),
                   p.rho0 * u.acceleration_to_lattice(g[1])};
   lc.single_precision = s.text("precision") == "float";
-  // The lattice holds per node nine populations and the density (T), its kind (a byte) and the
-  // disc and pore it belongs to (32-bit each), over the nodes and a ring of ghosts.
-  const double node_bytes = (lc.single_precision ? 4.0 : 8.0) * 10 + 9;
+  const double node_bytes =
+      lc.single_precision ? Lattice<float>::bytes_per_node() : Lattice<double>::bytes_per_node();
   const std::string short_of =
       memory_shortfall(node_bytes * (double(p.nx) + 2) * (double(p.ny) + 2));
   if (!short_of.empty())
     s.fail("nx", "= " + std::to_string(p.nx) + " by ny = " + std::to_string(p.ny) +
-                     ": the lattice " + short_of);
+                     ": the lattice's arrays alone need " + short_of);
   const auto origin = s.reals("origin");
   lc.x0 = origin[0], lc.y0 = origin[1];
   lc.end_time = s.real("end_time");
@@ -206,7 +205,7 @@ LbmCase read_lbm_case(const CaseFile& c) {
   // A speed the lattice cannot carry is refused here, as a side's is (Lattice::set_boundary):
   // past max_mach the first step stopped with a NaN density.
   auto require_subsonic = [&](const Section& sec, const std::string& key, double lattice_speed) {
-    const double mach = lattice_speed * std::sqrt(3.0);
+    const double mach = d2q9::mach_number(lattice_speed);
     if (mach < p.max_mach) return;
     std::ostringstream m;
     m << "gives a lattice Mach number of " << mach << ", past max_mach = " << p.max_mach

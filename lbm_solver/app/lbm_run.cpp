@@ -119,8 +119,8 @@ public:
 
   void set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) override {
     if (!(std::abs(dt - case_.units->dt()) <= 1e-12 * case_.units->dt()))
-      throw UsageError("the orchestrator imposes an LBM step of " + number_text(dt) +
-                       " but the lattice's is " + number_text(case_.units->dt()) +
+      throw UsageError("the orchestrator imposes an LBM step of " + number_text(dt, 17) +
+                       " but the lattice's is " + number_text(case_.units->dt(), 17) +
                        " (fixed by dx, tau and nu)");
     // The output is created only when the run really starts: a --check must not wipe a run.
     std::filesystem::create_directories(run_dir_);
@@ -243,7 +243,7 @@ private:
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
     // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
-    const double mach = std::sqrt(d.vx * d.vx + d.vy * d.vy) / std::sqrt(d2q9::cs2);
+    const double mach = d2q9::mach_number(std::hypot(d.vx, d.vy));
     if (!(mach <= p.max_mach))
       throw RunError(who() + "moves at " +
                      number_text(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +

@@ -4,8 +4,9 @@
 
 #include "hf/errors.hpp"
 
+#include "collision.hpp"
+
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 namespace hf::lbm {
@@ -26,12 +27,12 @@ template <typename T> void Lattice<T>::check_health() {
       if (kind_[node] != static_cast<std::uint8_t>(NodeKind::Fluid)) continue;
       double rho, ux, uy;
       node_moments(node, rho, ux, uy);
-      // As bad_node (collision.hpp) counts them: not a positive normal number of T.
-      if (!(rho >= double(std::numeric_limits<T>::min())) || !std::isfinite(rho))
-        report_instability(std::isnan(rho)   ? "density is NaN"
-                           : std::isinf(rho) ? "density overflowed"
-                           : rho > 0.0       ? "density underflowed"
-                                             : "density is not positive",
+      const T density = T(rho); // as the bulk pass tested it
+      if (bad_node(density))
+        report_instability(std::isnan(density)   ? "density is NaN"
+                           : std::isinf(density) ? "density overflowed"
+                           : density > T(0)      ? "density underflowed"
+                                                 : "density is not positive",
                            node);
       if (!(ux * ux + uy * uy <= limit_u2)) report_instability("Mach number past the limit", node);
     }
@@ -46,7 +47,7 @@ void Lattice<T>::report_instability(const char* what, std::size_t node) const {
   std::ostringstream msg;
   msg << "lbm: unstable at step " << step_ << ": " << what << " at node (" << i << ", " << j
       << "): rho = " << rho << ", |u| = " << std::hypot(ux, uy)
-      << ", Mach = " << std::hypot(ux, uy) / std::sqrt(d2q9::cs2) << " (limit " << params_.max_mach
+      << ", Mach = " << d2q9::mach_number(std::hypot(ux, uy)) << " (limit " << params_.max_mach
       << "); lower the velocity or raise tau"
       << (injection_.mode != InjectionMode::None ? ", or lower the injection rate" : "");
   throw RunError(msg.str());

@@ -98,9 +98,9 @@ template <typename T> void Lattice<T>::set_boundary(Side side, const SideBoundar
   require(std::isfinite(b.velocity[0]) && std::isfinite(b.velocity[1]),
           name + ": velocity must be finite");
   const double speed = std::hypot(b.velocity[0], b.velocity[1]);
-  require(speed * std::sqrt(3.0) < params_.max_mach, name + ": velocity " + number_text(speed) +
-                                                         " exceeds the Mach limit " +
-                                                         number_text(params_.max_mach));
+  require(d2q9::mach_number(speed) < params_.max_mach, name + ": velocity " + number_text(speed) +
+                                                           " exceeds the Mach limit " +
+                                                           number_text(params_.max_mach));
   require(b.kind != BoundaryKind::Pressure || (std::isfinite(b.rho) && b.rho > 0.0),
           name + ": pressure density rho must be positive");
   sides_[static_cast<int>(side)] = b;

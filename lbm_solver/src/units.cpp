@@ -1,5 +1,6 @@
 // Unit conversion: nu = c_s^2 (tau - 1/2) dt with c_s^2 = dx^2 / (3 dt^2).
 #include "hf/lbm/units.hpp"
+#include "hf/lbm/d2q9.hpp"
 
 #include "hf/errors.hpp"
 #include "hf/number_text.hpp"
@@ -49,7 +50,7 @@ UnitConverter::UnitConverter(const ModelUnits& u) : u_(u) {
 }
 
 double UnitConverter::mach() const {
-  return velocity_lattice() * std::sqrt(3.0);
+  return d2q9::mach_number(velocity_lattice());
 }
 
 std::string UnitConverter::summary() const {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -128,12 +129,23 @@ template <typename T> typename Vec512<T>::Mask first_lanes(std::ptrdiff_t count)
 }
 
 // Lanes whose density is not a positive normal number (bad_node in collision.hpp): one
-// classification, 0xff being every class but that (NaN, zero, infinite, subnormal, negative).
+// classification, 0xff being every class but that (NaN, zero, infinite, subnormal, negative);
+// without AVX512DQ, which has it, two compares that NaN also fails.
 template <typename T> typename Vec512<T>::Mask unsound_lanes(Vec512<T> rho) {
+#if defined(__AVX512DQ__)
   if constexpr (sizeof(T) == 8)
     return _mm512_fpclass_pd_mask(__m512d(rho.v), 0xff);
   else
     return _mm512_fpclass_ps_mask(__m512(rho.v), 0xff);
+#else
+  const Vec512<T> least(std::numeric_limits<T>::min()), most(std::numeric_limits<T>::max());
+  if constexpr (sizeof(T) == 8)
+    return _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(least.v), _CMP_NGE_UQ) |
+           _mm512_cmp_pd_mask(__m512d(rho.v), __m512d(most.v), _CMP_NLE_UQ);
+  else
+    return _mm512_cmp_ps_mask(__m512(rho.v), __m512(least.v), _CMP_NGE_UQ) |
+           _mm512_cmp_ps_mask(__m512(rho.v), __m512(most.v), _CMP_NLE_UQ);
+#endif
 }
 
 // Lanes whose byte at p, one per lane, is 0. (The zero-masked widenings: GCC 12's plain ones

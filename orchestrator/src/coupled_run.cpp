@@ -156,7 +156,8 @@ void CoupledRun::check_children() {
   // Before the first window there is nothing to finish: an interrupt ends the waits for the
   // solvers at once (it was seen only after the connect deadline, which may be long).
   if (window_ < 0 && InterruptGuard::interrupted())
-    throw RunError("interrupted (Ctrl-C or SIGTERM) during set-up, before the first window");
+    throw RunError("interrupted (Ctrl-C, SIGTERM or a closed output pipe) during set-up, before "
+                   "the first window");
   for (auto& [role, p] : children_) {
     try {
       p->check_alive();
@@ -531,8 +532,7 @@ void CoupledRun::output(std::int64_t windows_done) {
     const auto it = r.meta.find("xdmf");
     if (it == r.meta.end()) continue;
     const std::string fault = xml_fault(it->second);
-    if (!fault.empty())
-      refuse(role, "sent an OUTPUT reply whose xdmf is not well-formed XML: " + fault);
+    if (!fault.empty()) refuse(role, "sent an OUTPUT reply whose xdmf grid is broken: " + fault);
     grids.push_back(it->second);
   }
   char name[32];

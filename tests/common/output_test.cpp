@@ -88,6 +88,8 @@ TEST(Xdmf, XmlFaultFindsWhatBreaksAFragment) {
   EXPECT_EQ(hf::xml_fault(grid), "") << grid;
   EXPECT_EQ(hf::xml_fault(hf::spatial_collection("step", {grid, points}, 1.0)), "");
   EXPECT_EQ(hf::xml_fault("<Grid Name=\"a>b\"><!-- x --><Time Value=\"1\"/></Grid>"), "");
+  EXPECT_EQ(hf::xml_fault("<?xml version=\"1.0\"?><Grid><!-- don't --><![CDATA[<a']]></Grid>"), "");
+  EXPECT_EQ(hf::xml_fault("<Grid><!-- open"), "<!-- from offset 6 never ends");
   EXPECT_EQ(hf::xml_fault("<Grid Name=\"x\"><oops></Grid>"), "</Grid> closes <oops>");
   EXPECT_EQ(hf::xml_fault("<Grid><Time/>"), "<Grid> is never closed");
   EXPECT_EQ(hf::xml_fault("</Grid>"), "</Grid> closes nothing");

@@ -212,7 +212,8 @@ class LbmSolver(unittest.TestCase):
             p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--set", "lbm.nx=2000000000",
                      "--set", "lbm.ny=2000000000"] + args)
             self.assertEqual(p.returncode, 2, p.stderr)
-            self.assertIn("[lbm] nx = 2000000000 by ny = 2000000000: the lattice needs", p.stderr)
+            self.assertIn("[lbm] nx = 2000000000 by ny = 2000000000: the lattice's arrays alone need",
+                          p.stderr)
             self.assertIn("GB of memory", p.stderr)
 
 
@@ -534,17 +535,26 @@ class Endpoints(unittest.TestCase):
     def test_an_endpoint_no_run_can_use_is_refused_at_once(self):
         # ZeroMQ took inproc:// and a port past 65535, and the solver waited 120 s for nobody.
         for endpoint, words in (("inproc://x", "must start with tcp:// or ipc://"),
-                                ("tcp://127.0.0.1:99999", "port 99999 is not a number from 1 to 65535"),
+                                ("tcp://127.0.0.1:99999", "port 99999 is not a number from 0 to 65535"),
                                 ("tcp://127.0.0.1:*", "needs a port to connect to, not *"),
                                 ("tcp://localhost", "needs tcp://HOST:PORT")):
             for solver in ("dem_solver", "lbm_solver"):
                 p = run([exe(solver), "--connect", endpoint], timeout=10)
                 self.assertEqual(p.returncode, 2, (solver, endpoint, p.stderr))
                 self.assertIn("--connect %s: %s" % (endpoint, words), p.stderr)
+        for solver in ("dem_solver", "lbm_solver"):
+            p = run([exe(solver), "--connect", "tcp://127.0.0.1:0"], timeout=10)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("needs a port to connect to, not 0", p.stderr)
         p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
                  "--set", "coupling.endpoint=\"tcp://127.0.0.1:70000\""])
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("[coupling] endpoint = \"tcp://127.0.0.1:70000\" port 70000 is not", p.stderr)
+        # Where the orchestrator binds, 0 and * take any free port.
+        for endpoint in ("tcp://127.0.0.1:0", "tcp://127.0.0.1:*"):
+            p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
+                     "--set", "coupling.endpoint=\"%s\"" % endpoint])
+            self.assertEqual(p.returncode, 0, (endpoint, p.stderr))
 
 
 class CoupledKeys(unittest.TestCase):
@@ -607,6 +617,29 @@ class StandaloneStops(unittest.TestCase):
                              ["--set", "dem.end_time=100000", "--set", "output.interval=50000"],
                              "dem.h5", "particles", "dem_series.csv", sig)
 
+    def test_a_second_interrupt_stops_a_long_step_at_once(self):
+        # The first waits for the steps at hand (here far too many); the second must not.
+        with tempfile.TemporaryDirectory() as d:
+            proc = subprocess.Popen([exe("lbm_solver"), case("taylor_green", "case.toml"),
+                                     "--set", "output.folder=" + d, "--set", "lbm.nx=256",
+                                     "--set", "lbm.ny=256", "--set", "lbm.dx=0.00390625",
+                                     "--set", "lbm.series_every=100000000", "--set", "lbm.end_time=1e5",
+                                     "--set", "output.interval=1e4"],
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            h5 = os.path.join(d, "lbm.h5")
+            deadline = time.monotonic() + 30
+            while not os.path.exists(h5) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            time.sleep(1.0)
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.5)
+            self.assertIsNone(proc.poll())  # still on its steps
+            proc.send_signal(signal.SIGINT)
+            proc.communicate(timeout=10)
+            self.assertEqual(proc.returncode, -signal.SIGINT)
+            with h5py.File(h5, "r") as f:
+                self.assertEqual(len(f["fields"]), 1)  # the first output, whole
+
     def test_an_interval_past_the_end_writes_the_first_and_last_outputs(self):
         for program, path, sets, h5_name, group in (
                 ("lbm_solver", case("poiseuille", "case.toml"), ["--set", "lbm.end_time=0.1"], "lbm.h5",
@@ -665,7 +698,7 @@ class CoupledFaults(unittest.TestCase):
             out, err = proc.communicate(timeout=30)
             self.assertLess(time.monotonic() - t0, 5.0)
             self.assertEqual(proc.returncode, 1, err)
-            self.assertIn("interrupted (Ctrl-C or SIGTERM) during set-up", err)
+            self.assertIn("interrupted (Ctrl-C, SIGTERM or a closed output pipe) during set-up", err)
 
     def test_killed_dem_ends_the_run_within_2_s_and_lbm_output_stays_valid(self):
         with tempfile.TemporaryDirectory() as d:

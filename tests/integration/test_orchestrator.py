@@ -315,7 +315,7 @@ class Faults(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             p, _ = run(write_case(d, lbm="--broken-xdmf"))
             self.assertEqual(p.returncode, 1, p.stderr)
-            self.assertIn("solver 'lbm' sent an OUTPUT reply whose xdmf is not well-formed XML: "
+            self.assertIn("solver 'lbm' sent an OUTPUT reply whose xdmf grid is broken: "
                           "</Grid> closes <oops>", p.stderr)
             path = os.path.join(d, "run", "run.xmf")
             if os.path.exists(path):

@@ -1,6 +1,6 @@
-// What a coupling endpoint may be: ipc://PATH, or tcp://HOST:PORT with a port of 1 to 65535 (or *,
-// any free port, where the orchestrator binds). ZeroMQ takes more (inproc://, a port past 65535
-// that it maps to another), and a solver given one waited its whole deadline for nobody.
+// What a coupling endpoint may be: ipc://PATH, or tcp://HOST:PORT with a port of 1 to 65535 (or 0
+// or *, any free port, where the orchestrator binds). ZeroMQ takes more (inproc://, a port past
+// 65535 that it maps to another), and a solver given one waited its whole deadline for nobody.
 #pragma once
 #include <string>
 

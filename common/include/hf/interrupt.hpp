@@ -1,7 +1,8 @@
 // Ctrl-C (SIGINT), SIGTERM as a batch system sends it before it kills a job, and SIGPIPE when
 // the reader of the console output has gone (`orchestrator ... | head` killed the run, leaving no
 // run.json), caught while an InterruptGuard lives: a run asks interrupted() between its steps and
-// ends with a final output, so that nothing it wrote is lost.
+// ends with a final output, so that nothing it wrote is lost. A second Ctrl-C or SIGTERM stops
+// it at once.
 #pragma once
 
 namespace hf {

@@ -8,8 +8,8 @@ namespace hf {
 // The machine's physical memory, in bytes.
 double physical_memory_bytes();
 
-// Empty if `bytes` fit in the physical memory, else the reason, "needs 12.3 GB, more than this
-// machine's 8.0 GB of memory", for the caller to name the key or file it comes from.
+// Empty if `bytes` fit in the physical memory, else how far they do not, "12.3 GB, more than this
+// machine's 8 GB of memory", for the caller to name what needs them.
 std::string memory_shortfall(double bytes);
 
 } // namespace hf

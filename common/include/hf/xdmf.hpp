@@ -33,9 +33,9 @@ std::string polyline_grid(const std::string& name, std::size_t n, std::size_t li
 std::string spatial_collection(const std::string& name, const std::vector<std::string>& grids,
                                double time);
 
-// Empty if `xml` is well formed as a run of elements (every tag closed in order, quotes closed),
-// else what is wrong: a solver's grid goes into run.xmf as it comes, so a broken one would leave
-// a file no reader opens.
+// Empty if the tags of `xml` nest (every element closed in order, quotes, comments and character
+// data closed; not a full check of XML), else what is wrong: a solver's grid goes into run.xmf as
+// it comes, so a broken one would leave a file no reader opens.
 std::string xml_fault(const std::string& xml);
 
 // Writes a Temporal collection of one grid per output to `path`, through a temporary file and a

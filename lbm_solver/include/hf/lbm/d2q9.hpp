@@ -1,6 +1,7 @@
 // The D2Q9 velocity set: directions, weights and opposites (lattice units, dx = dt = 1).
 #pragma once
 #include <array>
+#include <cmath>
 
 namespace hf::lbm::d2q9 {
 
@@ -13,6 +14,11 @@ inline constexpr std::array<double, q> w{4.0 / 9,  1.0 / 9,  1.0 / 9,  1.0 / 9, 
                                          1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 36};
 // Lattice speed of sound squared, c_s^2 = 1/3.
 inline constexpr double cs2 = 1.0 / 3.0;
+
+// The lattice Mach number u / c_s of a speed in lattice units.
+inline double mach_number(double speed) {
+  return speed / std::sqrt(cs2);
+}
 
 // Equilibrium of direction a at density rho and velocity (ux, uy), second order in u.
 template <typename T> constexpr T equilibrium(int a, T rho, T ux, T uy) {

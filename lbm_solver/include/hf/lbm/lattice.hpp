@@ -39,6 +39,11 @@ public:
   static constexpr std::size_t min_parallel_links = 1 << 13;
 
   explicit Lattice(const LatticeParams& params);
+  // The bytes a node holds in the arrays every lattice has (pop_, density_, kind_, owner_,
+  // pore_of_), a lower bound on what a lattice of nx x ny nodes and its ring of ghosts needs.
+  static constexpr double bytes_per_node() {
+    return double((d2q9::q + 1) * sizeof(T) + sizeof(std::uint8_t) + 2 * sizeof(std::int32_t));
+  }
 
   // Geometry and boundaries. All sides start periodic; a side set to Periodic pairs its opposite.
   void set_boundary(Side side, const SideBoundary& boundary);
