@@ -205,10 +205,10 @@ void Section::validate() const {
           std::ostringstream m;
           m.precision(15);
           m << "= " << x;
-          if (std::isfinite(x))
+          if (std::isfinite(x) && std::abs(x) < std::numeric_limits<double>::max())
             m << " is out of range " << p->range_text();
           else
-            m << " must be a finite number";
+            m << " must be a finite number within a double's range";
           m << " (" << p->doc << ")";
           fail(key, m.str());
         }

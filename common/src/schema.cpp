@@ -76,7 +76,9 @@ Param& Param::at_most(double v) {
 }
 
 bool Param::in_range(double v) const {
-  if (!std::isfinite(v)) return false; // no key takes an infinite value
+  // No key takes an infinite value, nor the largest double, which is what the TOML reader makes of
+  // a literal past the range (1e999).
+  if (!std::isfinite(v) || std::abs(v) == std::numeric_limits<double>::max()) return false;
   if (min_open ? !(v > min) : !(v >= min)) return false;
   if (max_open ? !(v < max) : !(v <= max)) return false;
   return true;

@@ -72,11 +72,19 @@ TEST(CaseFile, OutOfRangeNamesRangeAndDoc) {
 TEST(CaseFile, InfiniteOrNanRefusedEvenWhereTheRangeIsOpen) {
   // tau's range (0.5, inf) is open above; origin has no range at all.
   EXPECT_EQ(error_of("[lbm]\nnx = 64\ntau = inf\n"),
-            "case.toml:3: [lbm] tau = inf must be a finite number (BGK relaxation time)");
+            "case.toml:3: [lbm] tau = inf must be a finite number within a double's range (BGK "
+            "relaxation time)");
   EXPECT_EQ(error_of("[lbm]\nnx = 64\norigin = [0.0, -inf]\n"),
-            "case.toml:3: [lbm] origin = -inf must be a finite number (lower-left corner)");
+            "case.toml:3: [lbm] origin = -inf must be a finite number within a double's range "
+            "(lower-left corner)");
   EXPECT_EQ(error_of("[lbm]\nnx = 64\norigin = [nan, 0.0]\n"),
-            "case.toml:3: [lbm] origin = nan must be a finite number (lower-left corner)");
+            "case.toml:3: [lbm] origin = nan must be a finite number within a double's range "
+            "(lower-left corner)");
+  // A literal past a double's range, which the TOML reader makes the largest double, was taken.
+  const std::string huge = error_of("[lbm]\nnx = 64\ntau = 1e999\n");
+  EXPECT_NE(huge.find("case.toml:3: [lbm] tau = 1.79769313486232e+308 must be a finite number"),
+            std::string::npos)
+      << huge;
 }
 
 TEST(CaseFile, IntegersBeyondAnIntRefused) {
