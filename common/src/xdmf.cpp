@@ -1,8 +1,8 @@
 #include "hf/xdmf.hpp"
 #include "hf/errors.hpp"
+#include "hf/replace_file.hpp"
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -144,19 +144,11 @@ std::string xml_fault(const std::string& xml) {
 
 void write_xdmf(const std::string& path, const std::string& name,
                 const std::vector<std::string>& steps) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf "
-           "Version=\"2.0\">\n"
-        << "<Domain>\n<Grid Name=\"" << name
-        << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& s : steps) out << s;
-    out << "</Grid>\n</Domain>\n</Xdmf>\n";
-    if (!out) throw RunError(tmp + ": cannot write the XDMF file");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw RunError(path + ": cannot replace the XDMF file");
+  std::string text = "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf "
+                     "Version=\"2.0\">\n<Domain>\n<Grid Name=\"" +
+                     name + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : steps) text += s;
+  replace_file(path, text + "</Grid>\n</Domain>\n</Xdmf>\n", "XDMF file");
 }
 
 } // namespace hf

@@ -1,9 +1,9 @@
 #include "run_summary.hpp"
 #include "hf/errors.hpp"
+#include "hf/replace_file.hpp"
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -143,13 +143,7 @@ void write_run_json(const std::string& path, const std::string& case_name,
     first = false;
   }
   o << "\n  }\n}\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << o.str();
-    if (!f) throw RunError(tmp + ": cannot write the run summary");
-  }
-  std::rename(tmp.c_str(), path.c_str());
+  replace_file(path, o.str(), "run summary");
 }
 
 } // namespace hf::orch

@@ -1,11 +1,15 @@
 // HDF5 and XDMF output: what is written reads back, and the .xmf on disk is always whole.
 #include "hf/errors.hpp"
 #include "hf/h5_file.hpp"
+#include "hf/replace_file.hpp"
 #include "hf/xdmf.hpp"
+#include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sstream>
+#include <sys/resource.h>
 #include <unistd.h>
 
 using namespace hf;
@@ -94,4 +98,44 @@ TEST(Xdmf, XmlFaultFindsWhatBreaksAFragment) {
   EXPECT_EQ(hf::xml_fault("<Grid><Time/>"), "<Grid> is never closed");
   EXPECT_EQ(hf::xml_fault("</Grid>"), "</Grid> closes nothing");
   EXPECT_EQ(hf::xml_fault("<Grid Name=\"x></Grid>"), "a tag from offset 0 never ends");
+}
+
+namespace {
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+} // namespace
+
+// A file the disk cannot take in full leaves the old one whole and no temporary file: the check
+// came before the close, where a full disk may only show, so a cut file could replace a whole one
+// (an audit left run.json.tmp empty on a full disk). The full disk is a file size limit here.
+TEST(ReplaceFile, ACutWriteLeavesTheOldFileWhole) {
+  const std::string path = temp_path("summary.json");
+  replace_file(path, "old", "run summary");
+  EXPECT_EQ(read_all(path), "old");
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN); // the write fails instead (EFBIG)
+  rlimit small = before;
+  small.rlim_cur = 512;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  bool thrown = false;
+  try {
+    // Less than the stream's buffer: the failure shows only at the close.
+    replace_file(path, std::string(1000, 'x'), "run summary");
+  } catch (const RunError& e) {
+    thrown = true;
+    EXPECT_NE(std::string(e.what()).find("cannot write the run summary"), std::string::npos);
+  }
+  setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_TRUE(thrown);
+  EXPECT_EQ(read_all(path), "old");
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());
+  replace_file(path, "new", "run summary");
+  EXPECT_EQ(read_all(path), "new");
+  std::remove(path.c_str());
 }
