@@ -205,7 +205,7 @@ void Section::validate() const {
           std::ostringstream m;
           m.precision(15);
           m << "= " << x;
-          if (std::isfinite(x) && std::abs(x) < std::numeric_limits<double>::max())
+          if (Param::representable(x))
             m << " is out of range " << p->range_text();
           else
             m << " must be a finite number within a double's range";

@@ -75,10 +75,12 @@ Param& Param::at_most(double v) {
   return *this;
 }
 
+bool Param::representable(double v) {
+  return std::isfinite(v) && std::abs(v) < std::numeric_limits<double>::max();
+}
+
 bool Param::in_range(double v) const {
-  // No key takes an infinite value, nor the largest double, which is what the TOML reader makes of
-  // a literal past the range (1e999).
-  if (!std::isfinite(v) || std::abs(v) == std::numeric_limits<double>::max()) return false;
+  if (!representable(v)) return false;
   if (min_open ? !(v > min) : !(v >= min)) return false;
   if (max_open ? !(v < max) : !(v <= max)) return false;
   return true;

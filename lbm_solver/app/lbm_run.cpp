@@ -243,7 +243,7 @@ private:
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
     // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
-    const double mach = d2q9::mach_number(std::hypot(d.vx, d.vy));
+    const double mach = d2q9::mach_number(std::sqrt(d.vx * d.vx + d.vy * d.vy));
     if (!(mach <= p.max_mach))
       throw RunError(who() + "moves at " +
                      number_text(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +

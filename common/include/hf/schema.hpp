@@ -35,6 +35,9 @@ struct Param {
   // "(0.5, inf)", "[0, 1]" or "" for an unbounded parameter.
   std::string range_text() const;
   bool in_range(double v) const;
+  // Finite and short of the largest double, which is what the TOML reader makes of a literal past
+  // a double's range (1e999): no key takes either.
+  static bool representable(double v);
 };
 
 struct Schema {
