@@ -26,6 +26,7 @@ namespace hf::lbm {
 
 namespace {
 constexpr std::size_t compact_block = 64; // nodes a compact step takes at a time
+template <typename T> constexpr std::size_t slots_per_line = 64 / sizeof(T);
 // The sweep's parts per thread on more than one. A thread done early takes parts from the top of
 // another's share (two_ended_split.hpp), since the cores of this shared machine do not run alike:
 // in bench porous on two threads one core's share took 12 to 40 % longer than the other's, the
@@ -98,6 +99,11 @@ template <typename T> void Lattice<T>::build_compact() {
       c.node.push_back(static_cast<std::int32_t>(x));
     }
   const std::size_t nf = c.node.size();
+  // Each direction's slots start on a cache line, so that the even steps' vectors are aligned:
+  // bench porous_mask, one thread, runs in turn on one core, three pairs: 100.3, 100.5, 101.2
+  // against 107.7, 114.5, 103.1 MLUPS (with the odd steps of register_block).
+  const std::size_t ns = (nf + slots_per_line<T> - 1) / slots_per_line<T> * slots_per_line<T>;
+  c.stride = ns;
   // Odd steps: direction a arrives at k from k - e_a, whose post-collision value of a sits in its
   // own slot opp(a); where k - e_a is not fluid, the value bounces back from k's own slot a.
   // Between an odd and an even step the dense array keeps that value where the dense odd step
@@ -116,7 +122,7 @@ template <typename T> void Lattice<T>::build_compact() {
       const std::int32_t up = id[y];
       const std::ptrdiff_t shift = ex[a] + ey[a] * stride;
       c.odd[(a - 1) * nf + k] = static_cast<std::int32_t>(
-          up >= 0 ? opposite[a] * nf + static_cast<std::size_t>(up) : a * nf + k);
+          up >= 0 ? opposite[a] * ns + static_cast<std::size_t>(up) : a * ns + k);
       c.even[a * nf + k] =
           up >= 0 ? a * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(y) + shift
                   : opposite[a] * static_cast<std::ptrdiff_t>(n_) + static_cast<std::ptrdiff_t>(x) -
@@ -146,12 +152,12 @@ template <typename T> void Lattice<T>::build_compact() {
       const auto xf = id[static_cast<std::size_t>(link.node)];
       const auto xff = link.interpolated ? id[static_cast<std::size_t>(link.far)] : xf;
       const LinkWeights<T> lw = link_weights<T>(link.interpolated, link.delta);
-      const auto in = static_cast<std::int32_t>(b * nf + std::size_t(xf));
+      const auto in = static_cast<std::int32_t>(b * ns + std::size_t(xf));
       // Yu et al.'s weights of f_in and f_away are the same. Plain bounce-back reads f_in alone:
       // its three slots are f_in's, weighted 1, 0, 0 (exactly f_in).
       const bool yu = link.interpolated;
-      const auto own = yu ? static_cast<std::int32_t>(a * nf + std::size_t(xf)) : in;
-      const auto far = yu ? static_cast<std::int32_t>(b * nf + std::size_t(xff)) : in;
+      const auto own = yu ? static_cast<std::int32_t>(a * ns + std::size_t(xf)) : in;
+      const auto far = yu ? static_cast<std::int32_t>(b * ns + std::size_t(xff)) : in;
       updates.push_back({std::min(xf, xff), std::max(xf, xff), in, own, far,
                          rest_.first[static_cast<std::size_t>(k)] + static_cast<std::int32_t>(l),
                          yu ? lw.arrived : T(1), yu ? lw.in : T(0)});
@@ -189,7 +195,7 @@ template <typename T> void Lattice<T>::build_compact() {
   cl.saved.assign(updates.size(), T(0));
   cl.block_first[0] = cl.early;
   for (std::size_t b = 0; b < blocks; ++b) cl.block_first[b + 1] += cl.block_first[b];
-  c.f = AlignedBuffer<T>(q * nf);
+  c.f = AlignedBuffer<T>(q * ns);
   c.valid = true;
   c.current = false;
 }
@@ -293,7 +299,8 @@ void undo_links(const Links& cl, T* g, double* pair, const T* saved, std::int32_
 template <typename M, bool Odd, typename T> struct CompactKernel {
   T* f;
   const std::int32_t* odd;
-  std::size_t nf;
+  std::size_t nf;     // nodes, and the odd table's entries a direction
+  std::size_t stride; // slots a direction in f
   CollisionCoefficients<T> c;
   bool gathers; // uses_gathers
   static constexpr auto block = static_cast<std::ptrdiff_t>(compact_block);
@@ -361,7 +368,7 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // Even steps, nodes [k0, k1): the node's own slots, contiguous over k.
   void even_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
     T* const g = f;
-    const auto n = static_cast<std::ptrdiff_t>(nf);
+    const auto n = static_cast<std::ptrdiff_t>(stride);
     const CollisionCoefficients<T> cc = c; // else reloaded every iteration, past the stores
     T mu2 = max_u2;
     std::int64_t nbad = 0;
@@ -413,17 +420,25 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   // 118 MLUPS, medians, with scatters for the stores), and so are the stores: scalar stores from
   // a buffer in L1 beat scatters (150 against 142 MLUPS, eight pairs) until the next vector's
   // gathers went before this vector's collision (below), then scatters beat them (187.9 against
-  // 181.2 MLUPS, six pairs). Where gathers are not the faster (uses_gathers), the slots go
-  // through a buffer in L1 by scalar loads and stores, the collision still in whole vectors.
-  // Both collision loops are flattened: left to itself the compiler calls the forced collision
-  // once per vector (121 against 110 MLUPS, the same way).
+  // 181.2 MLUPS, six pairs). Where gathers are not the faster (uses_gathers), scalar loads and
+  // stores (register_block with AVX-512), the collision still in whole vectors. Both collision
+  // loops are flattened: left to itself the compiler calls the forced collision once per vector
+  // (121 against 110 MLUPS, the same way).
   void odd_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+    std::ptrdiff_t done = 0;
 #if defined(__AVX512F__)
     if (gathers) {
       gathered_block(k0, k1, max_u2, bad);
       return;
     }
+    done = register_block(k0, k1, max_u2, bad);
 #endif
+    buffered_block(k0 + done, k1, max_u2, bad);
+  }
+
+  // Odd steps of nodes [k0, k1) through a buffer in L1.
+  void buffered_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2, std::int64_t& bad) const {
+    if (k0 == k1) return;
     alignas(64) T buf[d2q9::q][block];
     const std::ptrdiff_t m = k1 - k0;
     const auto n = static_cast<std::ptrdiff_t>(nf);
@@ -477,6 +492,40 @@ template <typename M, bool Odd, typename T> struct CompactKernel {
   }
 
 #if defined(__AVX512F__)
+  // Odd steps by scalar access, the whole vectors of nodes [k0, k1) (returns how many nodes that
+  // is; the rest go through the buffer): each vector of slots put together from scalar loads in
+  // registers, and taken apart into scalar stores, with no buffer between (assemble_lanes). On the
+  // AMD EPYC, bench porous_mask, one thread, against the buffer for every node, runs in turn on
+  // one core, three pairs: 80.4, 88.1, 95.3 against 127.8, 132.8, 135.5 MLUPS (2.74 to 2.80 f
+  // against 1.66 to 1.87 f; with the slots aligned, above). Loading the next vector's slots before
+  // this one's collision, as gathered_block does, gained nothing here.
+  [[gnu::flatten]] std::ptrdiff_t register_block(std::ptrdiff_t k0, std::ptrdiff_t k1, T& max_u2,
+                                                 std::int64_t& bad) const {
+    using namespace d2q9;
+    using V = Vec512<T>;
+    constexpr std::ptrdiff_t width = V::lanes;
+    T* const g = f;
+    const std::int32_t* const table = odd;
+    const auto n = static_cast<std::ptrdiff_t>(nf);
+    const CollisionCoefficients<V> cv = broadcast(c);
+    V mu2v(max_u2);
+    std::int64_t nbad = 0;
+    std::ptrdiff_t k = k0;
+    for (; k + width <= k1; k += width) {
+      V fx[q];
+      fx[0] = V::loadu(g + k);
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) fx[a] = assemble_lanes(table + (a - 1) * n + k, g);
+      collide_lanes<M>(fx, cv, typename V::Mask(~typename V::Mask(0)), mu2v, nbad);
+      fx[0].storeu(g + k);
+#pragma GCC unroll 8
+      for (int a = 1; a < q; ++a) disperse_lanes(fx[a], table + (opposite[a] - 1) * n + k, g);
+    }
+    max_u2 = max_lane(mu2v);
+    bad += nbad;
+    return k - k0;
+  }
+
   // Odd steps by gathers and scatters, the slots of the next vector gathered before this vector's
   // collision, so that their waits on the cache overlap its arithmetic: in a profile of
   // porous_mask the samples sat on the instructions after the gathers and after the division that
@@ -545,9 +594,9 @@ template <typename T> void Lattice<T>::copy_compact(bool in) const {
 #pragma omp parallel for schedule(static) num_threads(threads()) if (parallel)
   for (std::size_t k = 0; k < nf; ++k)
     for (int a = 0; a < q; ++a) {
-      const std::size_t slot = a * nf + k;
+      const std::size_t slot = a * c.stride + k;
       const std::ptrdiff_t at =
-          swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[slot];
+          swapped_ ? a * static_cast<std::ptrdiff_t>(n_) + c.node[k] : c.even[a * nf + k];
       if (in)
         packed[slot] = dense[at];
       else
@@ -570,7 +619,7 @@ template <typename T> double Lattice<T>::compact_mass() const {
     double rho = g[k];
     for (int a = 1; a < q; ++a) {
       const std::size_t b = static_cast<std::size_t>(opposite[a]);
-      rho += g[swapped_ ? b * nf + k : static_cast<std::size_t>(c.odd[(b - 1) * nf + k])];
+      rho += g[swapped_ ? b * c.stride + k : static_cast<std::size_t>(c.odd[(b - 1) * nf + k])];
     }
     mass += rho;
   }
@@ -606,6 +655,7 @@ template <typename T> void Lattice<T>::compact_step(int n) {
         kernel.f = c.f.data();
         kernel.odd = c.odd.data();
         kernel.nf = nf;
+        kernel.stride = c.stride;
         kernel.c = coefficients;
         kernel.gathers = uses_gathers(params_.indexed_access);
         kernel(c.links, c.links.pair.data(), c.links.saved.data(), threads(), parallel, s == 0,

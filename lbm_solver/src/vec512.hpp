@@ -110,6 +110,67 @@ void scatter_lanes(Vec512<T> v, typename Vec512<T>::Mask m, const std::int32_t* 
     _mm512_mask_i32scatter_ps(base, m, _mm512_maskz_loadu_epi32(m, idx), __m512(v.v), 4);
 }
 
+// base[idx[i]] in every lane i, by scalar loads put together in registers: on the AMD EPYC (Zen
+// 5) a gather costs more, and so do scalar loads into a buffer that a vector load then reads,
+// since that load waits for the scalar stores before it to reach the cache.
+inline __m128d two_lanes(const double* base, const std::int32_t* idx) {
+  return _mm_loadh_pd(_mm_load_sd(base + idx[0]), base + idx[1]);
+}
+inline __m128 four_lanes(const float* base, const std::int32_t* idx) {
+  const __m128 v = _mm_insert_ps(_mm_load_ss(base + idx[0]), _mm_load_ss(base + idx[1]), 0x10);
+  return _mm_insert_ps(_mm_insert_ps(v, _mm_load_ss(base + idx[2]), 0x20),
+                       _mm_load_ss(base + idx[3]), 0x30);
+}
+// GCC 12's casts and 256-bit inserts and extracts start from _mm*_undefined_*(), which
+// -Wmaybe-uninitialized takes for an uninitialized read (GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <typename T> Vec512<T> assemble_lanes(const std::int32_t* idx, const T* base) {
+  using Raw = typename Vec512<T>::Raw;
+  // Four 128-bit quarters, joined in a tree.
+  __m128d q[4];
+  for (int i = 0; i < 4; ++i) {
+    if constexpr (sizeof(T) == 8)
+      q[i] = two_lanes(base, idx + 2 * i);
+    else
+      q[i] = _mm_castps_pd(four_lanes(base, idx + 4 * i));
+  }
+  const __m256d lo = _mm256_insertf128_pd(_mm256_castpd128_pd256(q[0]), q[1], 1);
+  const __m256d hi = _mm256_insertf128_pd(_mm256_castpd128_pd256(q[2]), q[3], 1);
+  const __m512d v = _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+  if constexpr (sizeof(T) == 8)
+    return Raw(v);
+  else
+    return Raw(_mm512_castpd_ps(v));
+}
+
+// v's lane i to base[idx[i]] for every lane, by scalar stores from registers (the counterpart of
+// assemble_lanes; a scatter costs more on the AMD EPYC).
+template <typename T> void disperse_lanes(Vec512<T> v, const std::int32_t* idx, T* base) {
+  __m512d all;
+  if constexpr (sizeof(T) == 8)
+    all = __m512d(v.v);
+  else
+    all = _mm512_castps_pd(__m512(v.v));
+  const __m256d lo = _mm512_castpd512_pd256(all), hi = _mm512_extractf64x4_pd(all, 1);
+  const __m128d q[4] = {_mm256_castpd256_pd128(lo), _mm256_extractf128_pd(lo, 1),
+                        _mm256_castpd256_pd128(hi), _mm256_extractf128_pd(hi, 1)};
+  for (int i = 0; i < 4; ++i) {
+    if constexpr (sizeof(T) == 8) {
+      _mm_store_sd(base + idx[2 * i], q[i]);
+      _mm_storeh_pd(base + idx[2 * i + 1], q[i]);
+    } else {
+      const __m128 p = _mm_castpd_ps(q[i]);
+      const std::int32_t* at = idx + 4 * i;
+      _mm_store_ss(base + at[0], p);
+      _mm_store_ss(base + at[1], _mm_movehdup_ps(p));
+      _mm_store_ss(base + at[2], _mm_movehl_ps(p, p));
+      _mm_store_ss(base + at[3], _mm_shuffle_ps(p, p, 3));
+    }
+  }
+}
+#pragma GCC diagnostic pop
+
 // The lanes of (lo, hi) from lane S of lo on: shift_in<lanes - 1>(lo, hi) is lo's last lane then
 // hi's first lanes; shift_in<1>(lo, hi) is lo's lanes from the second on then hi's first.
 // valign with an immediate: no index vector to keep in a register, as the compiler's own

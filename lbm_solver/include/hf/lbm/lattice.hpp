@@ -309,6 +309,7 @@ private:
     std::vector<std::int32_t> node, odd;
     std::vector<std::ptrdiff_t> even;
     AlignedBuffer<T> f;
+    std::size_t stride = 0; // slots a direction in f: the fluid nodes rounded up to whole lines
     CompactLinks links;
     bool valid = false;
     // f holds what the dense array does: nothing wrote to it since compact steps copied f out
