@@ -101,7 +101,8 @@ template <typename T> void Lattice<T>::build_compact() {
   const std::size_t nf = c.node.size();
   // Each direction's slots start on a cache line, so that the even steps' vectors are aligned:
   // bench porous_mask, one thread, runs in turn on one core, three pairs: 100.3, 100.5, 101.2
-  // against 107.7, 114.5, 103.1 MLUPS (with the odd steps of register_block).
+  // against 107.7, 114.5, 103.1 MLUPS (with the odd steps of register_block, and the slots
+  // rounded up to two lines then, which aligns them alike).
   const std::size_t ns = (nf + slots_per_line<T> - 1) / slots_per_line<T> * slots_per_line<T>;
   c.stride = ns;
   // Odd steps: direction a arrives at k from k - e_a, whose post-collision value of a sits in its
