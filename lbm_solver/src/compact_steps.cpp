@@ -78,8 +78,10 @@ template <typename T> bool Lattice<T>::compact_eligible() const {
     if (b.kind != BoundaryKind::Periodic &&
         !(b.kind == BoundaryKind::Wall && b.velocity[0] == 0.0 && b.velocity[1] == 0.0))
       return false;
-  // The slots are 32-bit indices (as the gathers take them).
-  if (double(d2q9::q) * double(active_nodes_) >= double(std::numeric_limits<std::int32_t>::max()))
+  // The slots are 32-bit indices (as the gathers take them), each direction's rounded up to
+  // whole lines (build_compact).
+  if (double(d2q9::q) * double(active_nodes_ + slots_per_line<T>) >=
+      double(std::numeric_limits<std::int32_t>::max()))
     return false;
   // Odd steps go through a table: above about half fluid the dense rows cost less (measured on
   // the Intel Xeon, with gathers and scatters).
