@@ -147,6 +147,37 @@ TEST(CompactSteps, WalledBoxWithAMovingStartIsBitForBitTheDenseOne) {
   expect_same_with_mask<float>(true);
 }
 
+// A walled box solid but for its first `count` nodes, row by row, of a 14-node-wide patch.
+template <typename T> Lattice<T> patch(bool compact, int count, IndexedAccess access) {
+  return scene<T>(
+      compact, true,
+      [count](Lattice<T>& lat) {
+        for (int j = 0; j < lat.ny(); ++j)
+          for (int i = 0; i < lat.nx(); ++i) lat.set_solid(i, j, true);
+        for (int m = 0; m < count; ++m) lat.set_solid(2 + m % 14, 2 + m / 14, false);
+      },
+      40, 24, 0, 0.3, access);
+}
+
+// The odd steps go in whole vectors of 8 nodes in double, 16 in float, the last nodes of the
+// list short of one through a buffer, and each direction's slots are padded to a whole cache
+// line: fewer nodes than a vector, exactly one, or one more or less than a block of 64.
+template <typename T> void expect_same_for_counts() {
+  for (int count : {5, 15, 16, 17, 63, 64, 65, 129})
+    for (IndexedAccess access : both_accesses) {
+      SCOPED_TRACE(std::to_string(count) + " fluid nodes, " + name(access));
+      Lattice<T> compact = patch<T>(true, count, access);
+      Lattice<T> dense = patch<T>(false, count, access);
+      ASSERT_EQ(dense.fluid_nodes(), count);
+      expect_same(compact, dense);
+    }
+}
+
+TEST(CompactSteps, AnyCountOfFluidNodesIsBitForBitTheDenseOne) {
+  expect_same_for_counts<double>();
+  expect_same_for_counts<float>();
+}
+
 template <typename T> void expect_same_with_discs(bool walled) {
   for (IndexedAccess access : both_accesses) {
     SCOPED_TRACE(name(access));

@@ -289,7 +289,8 @@ private:
   bool mask_dirty_ = true;
   // The fluid nodes as one list, for scenes whose geometry stays put (compact_steps.cpp): their
   // padded indices, the slots odd steps read (direction by direction), the dense addresses before
-  // an even step, and the populations, nine arrays of node.size(). The links of discs at rest, as
+  // an even step, and the populations, nine arrays of stride slots (the tables have node.size()
+  // entries a direction). The links of discs at rest, as
   // updates: those that run before the sweep first (early of them), then the others in the order of
   // the sweep's blocks of their later node (block_first per block of nodes; parts, how many
   // parts the sweep goes in): the compact slot of f_in, where f_out goes too, the slots of xf's

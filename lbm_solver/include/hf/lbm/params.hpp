@@ -11,12 +11,13 @@ namespace hf::lbm {
 enum class Collision : std::uint8_t { Bgk, Trt };
 
 // How compact steps (only they) reach the slots of other nodes (the odd steps' table, the disc
-// links) in an AVX-512 build: by gathers and scatters, or by scalar loads and stores through a
-// buffer in L1. The values are the same bit for bit. Auto takes gathers on Intel, scalar access
-// elsewhere: each was the faster on the one machine of its kind measured, an Intel Xeon and an
-// AMD EPYC (Zen 5) (compact_steps.cpp). It goes by the vendor alone: an Intel CPU whose microcode
-// slows its gathers (the mitigation of Gather Data Sampling) may do better with Scalar, which
-// lbm_bench --access tells. No case key sets it: the results do not depend on it.
+// links) in an AVX-512 build: by gathers and scatters, or by scalar loads and stores (the odd
+// steps put their vectors together from them in registers). The values are the same bit for bit.
+// Auto takes gathers on Intel, scalar access elsewhere: each was the faster on the one machine of
+// its kind measured, an Intel Xeon and an AMD EPYC (Zen 5) (compact_steps.cpp). It goes by the
+// vendor alone: an Intel CPU whose microcode slows its gathers (the mitigation of Gather Data
+// Sampling) may do better with Scalar, which lbm_bench --access tells. No case key sets it: the
+// results do not depend on it.
 enum class IndexedAccess : std::uint8_t { Auto, Gathers, Scalar };
 
 struct LatticeParams {
