@@ -141,7 +141,7 @@ template <typename T> void Lattice<T>::disc_links(int k, int next_disc, T* const
     return;
   }
   const T vx = T(pvx_[k]), vy = T(pvy_[k]), om = T(pomega_[k]);
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
   // A disc in motion: eight links at a time in vector lanes.
   if (density_valid_) {
     const DiscMotion motion{sx, sy, r, pvx_[k], pvy_[k], pomega_[k], inverse, moved};

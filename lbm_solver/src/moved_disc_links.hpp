@@ -3,9 +3,9 @@
 // the disc has moved), Yu et al.'s weights, the wall term and the momentum exchange every step, so
 // that it is bound by its arithmetic, not its memory (as costly per link on a lattice that fits
 // in L2). The link records and the populations are gathered, the values sent back scattered.
-// Only with AVX-512.
+// Only with AVX-512F and VL (its 256-bit masked gathers); elsewhere disc_links' scalar loop.
 #pragma once
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
 #include "hf/lbm/d2q9.hpp"
 #include "hf/lbm/link_weights.hpp"
 
