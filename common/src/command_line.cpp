@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iostream>
+#include <new>
 
 namespace hf {
 
@@ -98,6 +99,14 @@ int run_main(const std::string& program, const std::function<int()>& body) {
     return 2;
   } catch (const RunError& e) {
     std::cerr << program << ": run failed: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // Past the checks made before a run (which count the arrays every run needs), a request the
+    // system refuses: a limit set on the process, other programs' memory, or arrays a scene adds.
+    std::cerr << program
+              << ": run failed: out of memory: the system refused a request for memory (a limit "
+                 "on this process, or more than the machine has free); outputs written before "
+                 "stay valid\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << program << ": run failed: " << e.what() << "\n";

@@ -5,6 +5,7 @@ dead or stopped real solver with the other solver's output intact.
     test_executables.py BIN_DIR REPO_ROOT
 """
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -215,6 +216,18 @@ class LbmSolver(unittest.TestCase):
             self.assertIn("[lbm] nx = 2000000000 by ny = 2000000000: the lattice's arrays alone need",
                           p.stderr)
             self.assertIn("GB of memory", p.stderr)
+
+    def test_a_refused_request_for_memory_is_named(self):
+        # Under a limit on the process's address space the lattice passes the check against the
+        # machine's memory, and its allocation fails: the run said only "std::bad_alloc".
+        def limit():
+            resource.setrlimit(resource.RLIMIT_AS, (400 << 20, 400 << 20))
+        p = subprocess.run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--set", "lbm.nx=3000",
+                            "--set", "lbm.ny=3000"], capture_output=True, text=True, timeout=120,
+                           preexec_fn=limit)
+        self.assertEqual(p.returncode, 1, p.stderr)
+        self.assertIn("lbm_solver: run failed: out of memory: the system refused a request for memory",
+                      p.stderr)
 
 
 def check_refuses_bad_output(test, solver, case_file):
