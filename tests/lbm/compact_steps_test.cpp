@@ -202,15 +202,20 @@ TEST(CompactSteps, FixedDiscsGiveTheDenseFlowAndForcesBitForBit) {
 // taking parts of another's share, and a disc link whose two nodes fall to two parts runs before
 // the others; 384 x 256 at 40 % fluid is past the lattice's threshold for threads (2^15 nodes),
 // with parts of some 2 500 nodes on two threads and 1 600 on three.
-TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
+template <typename T> void expect_same_on_threads() {
   for (int threads : {2, 3})
     for (IndexedAccess access : both_accesses) {
       SCOPED_TRACE(std::to_string(threads) + " " + name(access));
-      Lattice<double> compact = packing<double>(true, false, 384, 256, threads, 0.3, access);
-      Lattice<double> dense = packing<double>(false, false, 384, 256, threads);
-      ASSERT_GT(dense.fluid_nodes(), Lattice<double>::min_parallel_nodes);
+      Lattice<T> compact = packing<T>(true, false, 384, 256, threads, 0.3, access);
+      Lattice<T> dense = packing<T>(false, false, 384, 256, threads);
+      ASSERT_GT(dense.fluid_nodes(), Lattice<T>::min_parallel_nodes);
       expect_same(compact, dense);
     }
+}
+
+TEST(CompactSteps, FixedDiscsOnSeveralThreadsGiveTheDenseFlowBitForBit) {
+  expect_same_on_threads<double>();
+  expect_same_on_threads<float>();
 }
 
 TEST(CompactSteps, AWriteBetweenCallsReachesTheNextCall) {
