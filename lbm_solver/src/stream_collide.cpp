@@ -97,6 +97,14 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
   // stores. The nodes [begin, end) are whole aligned vectors (rebuild_runs); the memory written
   // is the loop's above, element for element. Flattened: left to itself the compiler calls the
   // forced collision once per vector.
+  // Each direction's loads are fetched fetch_ahead nodes on: they come from three rows, and the
+  // stores go to a fourth, more streams than the hardware's prefetchers kept up with. Bench cavity
+  // 1024^2, runs in turn, three pairs: on two threads double 0.826-0.854 of the ceiling against
+  // 0.714-0.735, float 0.596-0.626 against 0.561-0.615; on one thread double 0.958-0.998
+  // against 0.888-0.916, float 0.821-0.829 against 0.729-0.752. At 4096^2 the same within the
+  // noise (two pairs); borehole_small's LBM compute 2.97-3.36 s against 2.96-3.42 s (four pairs).
+  // Fetching in the other phase too (the compiler's loop, one stream per array) was slower.
+  static constexpr std::ptrdiff_t fetch_ahead = 256;
   template <bool Widened>
   [[gnu::flatten]] void shifted(std::ptrdiff_t begin, std::ptrdiff_t end, T& max_u2, std::int64_t& bad) const {
     using namespace d2q9;
@@ -116,6 +124,9 @@ template <typename M, bool StoreDensity, typename T> struct BulkKernel {
     std::int64_t nbad = 0;
     V prev[q]; // the x directions' values of the vector before, for the stores
     auto node_vector = [&](std::ptrdiff_t x, auto first_vector) {
+#pragma GCC unroll 9
+      for (int a = 0; a < q; ++a)
+        _mm_prefetch(reinterpret_cast<const char*>(in[a] + x + fetch_ahead), _MM_HINT_T0);
       V f[q];
 #pragma GCC unroll 9
       for (int a = 0; a < q; ++a) {
