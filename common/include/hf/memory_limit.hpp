@@ -1,5 +1,6 @@
-// What a case asks of the machine's memory, checked before it is allocated: past the physical
-// memory an allocation fails with a bare std::bad_alloc, or the system kills the run.
+// What a case asks of the machine's memory, checked before it is allocated, so that it is refused
+// naming the key: past the physical memory an allocation fails (run_main's "out of memory", which
+// cannot say what asked), or the system kills the run.
 #pragma once
 #include <string>
 
