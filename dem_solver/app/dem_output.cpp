@@ -2,6 +2,7 @@
 #include "hf/command_line.hpp"
 #include "hf/errors.hpp"
 #include "hf/h5_file.hpp"
+#include "hf/series_csv.hpp"
 #include "hf/xdmf.hpp"
 #include <cmath>
 #include <cstdio>
@@ -17,8 +18,7 @@ DemOutput::DemOutput(const std::string& run_dir, const std::string& case_text)
   f.attribute("/", "units", std::string("model units of the case, per unit thickness"));
   f.attribute("/", "case", case_text);
   f.close();
-  series_ = std::fopen((run_dir + "/dem_series.csv").c_str(), "w");
-  if (!series_) throw RunError(run_dir + "/dem_series.csv: cannot create");
+  series_ = std::make_unique<SeriesCsv>(run_dir + "/dem_series.csv");
 }
 
 DemOutput::~DemOutput() {
@@ -26,21 +26,19 @@ DemOutput::~DemOutput() {
 }
 
 void DemOutput::close() {
-  if (series_) std::fclose(series_);
-  series_ = nullptr;
+  series_.reset();
 }
 
 void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
   if (!series_ || sys.step_count() == last_series_step_) return;
   if (last_series_step_ < 0) {
     // The header waits for the first row: only then are the walls and grips known.
-    std::fprintf(series_, "time,step,kinetic,rotational,bond,contact,dissipated,released,"
-                          "external_work,broken_bonds");
+    series_->add("time,step,kinetic,rotational,bond,contact,dissipated,released,"
+                 "external_work,broken_bonds");
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
-      std::fprintf(series_, ",wall%zu_shift_x,wall%zu_shift_y,wall%zu_stress", w, w, w);
-    for (std::size_t g = 0; g < grips.size(); ++g)
-      std::fprintf(series_, ",grip%zu_fx,grip%zu_fy", g, g);
-    std::fprintf(series_, "\n");
+      series_->add(",wall%zu_shift_x,wall%zu_shift_y,wall%zu_stress", w, w, w);
+    for (std::size_t g = 0; g < grips.size(); ++g) series_->add(",grip%zu_fx,grip%zu_fy", g, g);
+    series_->end_row();
   }
   last_series_step_ = sys.step_count();
   const EnergyBudget e = sys.energy();
@@ -49,21 +47,20 @@ void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
     throw RunError("dem: unstable: the energy overflowed at step " +
                    std::to_string(sys.step_count()) + " (t = " + std::to_string(sys.time()) +
                    "); lower the time step (dem.safety_factor) or check the stiffnesses");
-  std::fprintf(series_, "%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%lld", sys.time(),
+  series_->add("%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%lld", sys.time(),
                static_cast<long long>(sys.step_count()), e.kinetic, e.rotational, e.bond, e.contact,
                e.dissipated, e.released, e.external_work,
                static_cast<long long>(sys.broken_bonds()));
   for (const Wall& w : sys.walls())
-    std::fprintf(series_, ",%.10g,%.10g,%.10g", w.shift_x, w.shift_y, w.normal_stress);
+    series_->add(",%.10g,%.10g,%.10g", w.shift_x, w.shift_y, w.normal_stress);
   // The force the sample exerts on a grip: the reaction its particles' held motion takes.
   const Particles& p = sys.particles();
   for (const Grip& g : grips) {
     double fx = 0, fy = 0;
     for (std::uint32_t i : g.particles) fx += p.fx[i], fy += p.fy[i];
-    std::fprintf(series_, ",%.10g,%.10g", fx, fy);
+    series_->add(",%.10g,%.10g", fx, fy);
   }
-  std::fprintf(series_, "\n");
-  std::fflush(series_);
+  series_->end_row();
 }
 
 std::string DemOutput::write(const System& sys, std::int64_t index, double t,

@@ -3,7 +3,8 @@
 #pragma once
 #include "dem_case.hpp"
 #include "hf/dem/simulation.hpp"
-#include <cstdio>
+#include "hf/series_csv.hpp"
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,7 @@ public:
 private:
   std::string dir_, h5_;
   std::vector<std::string> steps_;
-  std::FILE* series_ = nullptr;
+  std::unique_ptr<SeriesCsv> series_;
   std::int64_t last_series_step_ = -1;
 };
 

@@ -62,7 +62,7 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const double interval_in = c.section("output", output_schema()).real("interval");
   const double interval = interval_in > 0 ? interval_in : dc.end_time / 10;
   if (check_only) return 0;
-  const std::int64_t every = output_every(interval, dt, steps);
+  OutputSchedule outputs(interval, dt, steps);
   const std::string dir = run_folder(c, "_dem");
   std::filesystem::create_directories(dir);
   DemOutput out(dir, c.text());
@@ -74,12 +74,12 @@ int run_standalone(const CaseFile& c, bool check_only) {
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
   for (std::int64_t done = 0; done < steps;) {
-    const std::int64_t chunk = std::min({dc.series_every, steps - done, every - done % every});
+    const std::int64_t chunk = std::min({dc.series_every, steps - done, outputs.next() - done});
     sys.step(chunk);
     done += chunk;
     out.series(sys, dc.grips);
     const bool stop = InterruptGuard::interrupted() && done < steps;
-    if (done % every == 0 || done == steps || stop) out.write(sys, index++, sys.time(), {}, {});
+    if (outputs.due(done) || stop) out.write(sys, index++, sys.time(), {}, {});
     if (stop) {
       std::printf("dem: interrupted at step %lld of %lld (t = %.6g), after a final output\n",
                   static_cast<long long>(done), static_cast<long long>(steps), sys.time());

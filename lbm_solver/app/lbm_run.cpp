@@ -4,6 +4,7 @@
 #include "hf/interrupt.hpp"
 #include "hf/number_text.hpp"
 #include "hf/output_schema.hpp"
+#include "hf/series_csv.hpp"
 #include "hf/step_count.hpp"
 #include <chrono>
 #include <cmath>
@@ -34,63 +35,52 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
                          double interval) {
   const UnitConverter& u = *lc.units;
   auto lat = build_lattice<T>(lc);
-  const std::int64_t every = output_every(interval, u.dt(), steps);
+  OutputSchedule outputs(interval, u.dt(), steps);
   const std::string dir = run_folder(c, "_lbm");
   std::filesystem::create_directories(dir);
   LbmOutput out(dir, c.text(), lc);
   // Ctrl-C, SIGTERM or a closed output pipe from here on: a final output, then exit 0.
   const InterruptGuard guard;
-  std::FILE* series = std::fopen((dir + "/lbm_series.csv").c_str(), "w");
-  if (!series) throw RunError(dir + "/lbm_series.csv: cannot create");
-  std::fprintf(series, "time,step,max_mach,mass,injected_mass,region_pressure");
-  for (int k = 0; k < lat->disc_count(); ++k) std::fprintf(series, ",fx%d,fy%d,torque%d", k, k, k);
-  std::fprintf(series, "\n");
+  SeriesCsv series(dir + "/lbm_series.csv");
+  series.add("time,step,max_mach,mass,injected_mass,region_pressure");
+  for (int k = 0; k < lat->disc_count(); ++k) series.add(",fx%d,fy%d,torque%d", k, k, k);
+  series.end_row();
   std::int64_t index = 0;
   out.write(*lat, index++, 0.0, {});
   const auto t0 = std::chrono::steady_clock::now();
   auto last = t0;
-  try {
-    for (std::int64_t done = 0; done < steps;) {
-      const std::int64_t chunk = std::min({lc.series_every, steps - done, every - done % every});
-      lat->reset_forces();
-      lat->step(int(chunk));
-      done += chunk;
-      const double t = double(done) * u.dt();
-      const auto forces = disc_forces(*lat, u);
-      std::fprintf(series, "%.10g,%lld,%.6g,%.10g,%.10g,%.10g", t, static_cast<long long>(done),
-                   lat->health().max_mach, u.mass_to_model(lat->total_mass()),
-                   u.mass_to_model(lat->injected_mass()),
-                   lc.injection.mode == InjectionMode::None
-                       ? 0.0
-                       : u.pressure_to_model(lat->region_pressure() - d2q9::cs2 * lc.params.rho0));
-      for (double f : forces) std::fprintf(series, ",%.10g", f);
-      std::fprintf(series, "\n");
-      const bool stop = InterruptGuard::interrupted() && done < steps;
-      if (done % every == 0 || done == steps || stop) {
-        out.write(*lat, index++, t, forces);
-        std::fflush(series); // the rows so far are whole, whatever ends the run
-      }
-      if (stop) {
-        std::printf("lbm: interrupted at step %lld of %lld (t = %.6g), after a final output\n",
-                    static_cast<long long>(done), static_cast<long long>(steps), t);
-        break;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last).count() > 2 || done == steps) {
-        last = now;
-        const double el = std::chrono::duration<double>(now - t0).count();
-        std::printf("step %lld/%lld  t=%.5g  Ma_max=%.4f  %.1f MLUPS\n",
-                    static_cast<long long>(done), static_cast<long long>(steps), t,
-                    lat->health().max_mach,
-                    el > 0 ? double(done) * lc.params.nx * lc.params.ny / el / 1e6 : 0.0);
-        std::fflush(stdout);
-      }
+  for (std::int64_t done = 0; done < steps;) {
+    const std::int64_t chunk = std::min({lc.series_every, steps - done, outputs.next() - done});
+    lat->reset_forces();
+    lat->step(int(chunk));
+    done += chunk;
+    const double t = double(done) * u.dt();
+    const auto forces = disc_forces(*lat, u);
+    series.add("%.10g,%lld,%.6g,%.10g,%.10g,%.10g", t, static_cast<long long>(done),
+               lat->health().max_mach, u.mass_to_model(lat->total_mass()),
+               u.mass_to_model(lat->injected_mass()),
+               lc.injection.mode == InjectionMode::None
+                   ? 0.0
+                   : u.pressure_to_model(lat->region_pressure() - d2q9::cs2 * lc.params.rho0));
+    for (double f : forces) series.add(",%.10g", f);
+    series.end_row();
+    const bool stop = InterruptGuard::interrupted() && done < steps;
+    if (outputs.due(done) || stop) out.write(*lat, index++, t, forces);
+    if (stop) {
+      std::printf("lbm: interrupted at step %lld of %lld (t = %.6g), after a final output\n",
+                  static_cast<long long>(done), static_cast<long long>(steps), t);
+      break;
     }
-  } catch (...) {
-    std::fclose(series);
-    throw;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last).count() > 2 || done == steps) {
+      last = now;
+      const double el = std::chrono::duration<double>(now - t0).count();
+      std::printf("step %lld/%lld  t=%.5g  Ma_max=%.4f  %.1f MLUPS\n", static_cast<long long>(done),
+                  static_cast<long long>(steps), t, lat->health().max_mach,
+                  el > 0 ? double(done) * lc.params.nx * lc.params.ny / el / 1e6 : 0.0);
+      std::fflush(stdout);
+    }
   }
-  std::fclose(series);
   return 0;
 }
 

@@ -539,7 +539,6 @@ void CoupledRun::output(std::int64_t windows_done) {
   std::snprintf(name, sizeof name, "step_%08lld", static_cast<long long>(windows_done));
   xdmf_steps_.push_back(spatial_collection(name, grids, t));
   write_xdmf(cfg_.run_dir + "/run.xmf", "run", xdmf_steps_);
-  if (series_) series_->flush();
   ++outputs_;
   timings_.output_s += seconds_since(t0);
 }

@@ -45,30 +45,22 @@ void Health::update_dem(const cp::Message& r) {
   dem_compute_s = optional_number(r, "compute_s", 0);
 }
 
-SeriesFile::SeriesFile(const std::string& path) : file_(std::fopen(path.c_str(), "w")) {
-  if (!file_) throw RunError(path + ": cannot create the series file");
-  std::fprintf(file_,
-               "window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
-               "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm,"
-               "bytes_to_lbm,bytes_from_lbm\n");
-}
-
-SeriesFile::~SeriesFile() {
-  std::fclose(file_);
+SeriesFile::SeriesFile(const std::string& path) : file_(path) {
+  file_.add("window,time,broken_bonds,borehole_pressure,injected_mass,max_mach,kinetic_energy,"
+            "lbm_active_nodes,particles_from_dem,particles_to_lbm,particles_from_lbm,"
+            "bytes_to_lbm,bytes_from_lbm");
+  file_.end_row();
 }
 
 void SeriesFile::add(std::int64_t window, double t, const Health& h) {
-  std::fprintf(file_, "%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g,%lld,%lld,%lld,%lld,%lld,%lld\n",
-               static_cast<long long>(window), t, static_cast<long long>(h.broken_bonds),
-               h.borehole_pressure, h.injected_mass, h.max_mach, h.kinetic_energy,
-               static_cast<long long>(h.active_nodes), static_cast<long long>(h.particles_from_dem),
-               static_cast<long long>(h.particles_to_lbm),
-               static_cast<long long>(h.particles_from_lbm), static_cast<long long>(h.bytes_to_lbm),
-               static_cast<long long>(h.bytes_from_lbm));
-}
-
-void SeriesFile::flush() {
-  std::fflush(file_);
+  file_.add("%lld,%.10g,%lld,%.10g,%.10g,%.6g,%.10g,%lld,%lld,%lld,%lld,%lld,%lld",
+            static_cast<long long>(window), t, static_cast<long long>(h.broken_bonds),
+            h.borehole_pressure, h.injected_mass, h.max_mach, h.kinetic_energy,
+            static_cast<long long>(h.active_nodes), static_cast<long long>(h.particles_from_dem),
+            static_cast<long long>(h.particles_to_lbm),
+            static_cast<long long>(h.particles_from_lbm), static_cast<long long>(h.bytes_to_lbm),
+            static_cast<long long>(h.bytes_from_lbm));
+  file_.end_row();
 }
 
 Progress::Progress(double interval_s, std::int64_t windows)

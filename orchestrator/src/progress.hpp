@@ -1,9 +1,9 @@
 // What the solvers report each window, and the progress line printed every few seconds.
 #pragma once
 #include "hf/cp/message.hpp"
+#include "hf/series_csv.hpp"
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 
 namespace hf::orch {
@@ -23,18 +23,15 @@ struct Health {
   void update_dem(const cp::Message& result);
 };
 
-// series.csv in the run folder: one row per window of what the solvers reported.
+// series.csv in the run folder: one row per window of what the solvers reported, each on disk
+// as soon as it is added.
 class SeriesFile {
 public:
   explicit SeriesFile(const std::string& path);
-  ~SeriesFile();
-  SeriesFile(const SeriesFile&) = delete;
-  SeriesFile& operator=(const SeriesFile&) = delete;
   void add(std::int64_t window, double t, const Health& h);
-  void flush();
 
 private:
-  std::FILE* file_;
+  SeriesCsv file_;
 };
 
 class Progress {

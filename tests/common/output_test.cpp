@@ -1,8 +1,12 @@
-// HDF5 and XDMF output: what is written reads back, and the .xmf on disk is always whole.
+// Output: HDF5 and XDMF read back, the .xmf and the time series on disk are always whole, and
+// standalone outputs fall on their interval.
 #include "hf/errors.hpp"
 #include "hf/h5_file.hpp"
 #include "hf/replace_file.hpp"
+#include "hf/series_csv.hpp"
+#include "hf/step_count.hpp"
 #include "hf/xdmf.hpp"
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -138,4 +142,100 @@ TEST(ReplaceFile, ACutWriteLeavesTheOldFileWhole) {
   replace_file(path, "new", "run summary");
   EXPECT_EQ(read_all(path), "new");
   std::remove(path.c_str());
+}
+
+TEST(SeriesCsv, EachRowIsOnDiskWholeAsSoonAsItEnds) {
+  const std::string path = temp_path("series.csv");
+  {
+    SeriesCsv s(path);
+    s.add("time,%s", "value");
+    s.end_row();
+    EXPECT_EQ(read_all(path), "time,value\n");
+    s.add("%.3g,", 0.5);
+    EXPECT_EQ(read_all(path), "time,value\n"); // a row not yet ended stays out
+    // A piece longer than the formatting buffer.
+    s.add("%s", std::string(1000, '7').c_str());
+    s.end_row();
+    EXPECT_EQ(read_all(path), "time,value\n0.5," + std::string(1000, '7') + "\n");
+  }
+  std::remove(path.c_str());
+}
+
+TEST(SeriesCsv, ARowTheDiskCannotTakeLeavesTheRowsBeforeIt) {
+  // With a file-size limit in place of a full disk, rows go out until one does not fit: the file
+  // keeps the whole rows before it, and the error names the file.
+  const std::string path = temp_path("full.csv");
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN); // the write fails instead (EFBIG)
+  rlimit small = before;
+  small.rlim_cur = 1000;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  int rows = 0;
+  try {
+    SeriesCsv s(path);
+    for (; rows < 100; ++rows) {
+      s.add("%d,%s", rows, std::string(30, 'x').c_str()); // 33 to 34 bytes a row
+      s.end_row();
+    }
+  } catch (const RunError& e) {
+    error = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(error.find(path + ": cannot write the time series"), std::string::npos) << error;
+  EXPECT_NE(error.find("it ends at its last whole row"), std::string::npos) << error;
+  const std::string text = read_all(path);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), rows);
+  EXPECT_GT(rows, 20);
+  std::remove(path.c_str());
+}
+
+TEST(SeriesCsv, AFolderThatIsNotThereIsNamed) {
+  try {
+    SeriesCsv s("/nonexistent-folder/series.csv");
+    FAIL() << "created";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder/series.csv: cannot create"),
+              std::string::npos);
+  }
+}
+
+namespace {
+// The steps a run of `steps` steps writes its outputs at, in chunks of at most `chunk` steps
+// that stop at each output, as the standalone loops take them.
+std::vector<std::int64_t> output_steps(double interval, double dt, std::int64_t steps,
+                                       std::int64_t chunk) {
+  OutputSchedule outputs(interval, dt, steps);
+  std::vector<std::int64_t> at;
+  for (std::int64_t done = 0; done < steps;) {
+    done += std::min({chunk, steps - done, outputs.next() - done});
+    if (outputs.due(done)) at.push_back(done);
+  }
+  return at;
+}
+} // namespace
+
+TEST(OutputSchedule, OutputsStayOnTheIntervalWhenItIsNoWholeNumberOfSteps) {
+  // 0.3 / dt = 307.2 steps: a fixed 307 steps between outputs put the 50th at 14.99, not 15, and
+  // gave 101 outputs after the first instead of 100.
+  const double dt = 0.3 / 307.2, interval = 0.3;
+  const std::int64_t steps = step_count("test:", 30.0, dt);
+  for (const std::int64_t chunk : {std::int64_t(1), std::int64_t(50), std::int64_t(1000)}) {
+    const std::vector<std::int64_t> at = output_steps(interval, dt, steps, chunk);
+    ASSERT_EQ(at.size(), 100u) << chunk;
+    for (std::size_t m = 0; m < at.size(); ++m)
+      EXPECT_LE(std::abs(double(at[m]) * dt - double(m + 1) * interval), 0.5 * dt + 1e-12)
+          << "output " << m + 1;
+    EXPECT_EQ(at.back(), steps);
+  }
+}
+
+TEST(OutputSchedule, AnIntervalBelowAStepWritesEveryStepAndOnePastTheRunTheLastOnly) {
+  EXPECT_EQ(output_steps(0.1, 1.0, 5, 3), (std::vector<std::int64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(output_steps(1e300, 1e-3, 1000, 7), (std::vector<std::int64_t>{1000}));
+  EXPECT_EQ(output_steps(2.0, 1.0, 5, 10), (std::vector<std::int64_t>{2, 4, 5}));
 }

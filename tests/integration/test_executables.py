@@ -653,6 +653,28 @@ class StandaloneStops(unittest.TestCase):
             with h5py.File(h5, "r") as f:
                 self.assertEqual(len(f["fields"]), 1)  # the first output, whole
 
+    def test_a_killed_run_leaves_whole_rows_in_its_series(self):
+        # The rows went through a stdio buffer, written out whenever it filled: a run that died
+        # between two outputs left its series cut in a row.
+        with tempfile.TemporaryDirectory() as d:
+            proc = subprocess.Popen([exe("lbm_solver"), case("schaefer_turek_2d1", "case.toml"),
+                                     "--set", "output.folder=" + d, "--set", "lbm.series_every=1",
+                                     "--set", "output.interval=100", "--set", "lbm.end_time=100"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            series = os.path.join(d, "lbm_series.csv")
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline and (
+                    not os.path.exists(series) or os.path.getsize(series) < 20000):
+                time.sleep(0.05)
+            proc.kill()
+            proc.wait(timeout=10)
+            with open(series) as f:
+                text = f.read()
+            self.assertGreater(len(text), 20000)
+            self.assertTrue(text.endswith("\n"), text[-200:])
+            rows = [line.split(",") for line in text.splitlines()]
+            self.assertTrue(all(len(r) == len(rows[0]) for r in rows), rows[-1])
+
     def test_an_interval_past_the_end_writes_the_first_and_last_outputs(self):
         for program, path, sets, h5_name, group in (
                 ("lbm_solver", case("poiseuille", "case.toml"), ["--set", "lbm.end_time=0.1"], "lbm.h5",

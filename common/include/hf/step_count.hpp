@@ -1,5 +1,5 @@
 // The number of steps of a standalone run, refused when no count could hold it, and the steps
-// between its outputs.
+// of its outputs.
 #pragma once
 #include "hf/errors.hpp"
 
@@ -32,13 +32,32 @@ inline std::int64_t step_count(const std::string& where, double end_time, double
   return std::int64_t(steps);
 }
 
-// Steps between the outputs of a standalone run of `steps` steps of dt, one every `interval` of
-// model time: at least one, and at most the run (the last step always writes one), so that an
-// interval longer than the run, however long, cannot overflow the count.
-inline std::int64_t output_every(double interval, double dt, std::int64_t steps) {
-  const double every = std::round(interval / dt);
-  if (!(every < double(steps))) return std::max<std::int64_t>(1, steps);
-  return std::max<std::int64_t>(1, std::int64_t(every));
-}
+// When a standalone run of `steps` steps of dt writes its outputs, one every `interval` of model
+// time: output m at the step nearest m intervals, so that their times stay on the interval (a
+// fixed count of steps between outputs drifts from it by its rounding, output after output), at
+// least a step after the one before, and at the last step, which always writes one. An interval
+// longer than the run, however long, gives that last step alone.
+class OutputSchedule {
+public:
+  OutputSchedule(double interval, double dt, std::int64_t steps)
+      : steps_per_output_(interval / dt), steps_(steps), next_(step_of(1)) {}
+  // The step of the next output.
+  std::int64_t next() const { return next_; }
+  // Whether an output falls on step `done`, reached with no step past next(); if so the one
+  // after it is scheduled.
+  bool due(std::int64_t done) {
+    if (done < next_) return false;
+    next_ = std::max(done + 1, step_of(++outputs_ + 1));
+    return true;
+  }
+
+private:
+  std::int64_t step_of(std::int64_t m) const {
+    const double step = std::round(double(m) * steps_per_output_);
+    return step < double(steps_) ? std::max<std::int64_t>(1, std::int64_t(step)) : steps_;
+  }
+  double steps_per_output_;
+  std::int64_t steps_, outputs_ = 0, next_;
+};
 
 } // namespace hf
