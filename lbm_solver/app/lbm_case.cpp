@@ -232,6 +232,14 @@ LbmCase read_lbm_case(const CaseFile& c) {
     sb.velocity = {u.velocity_to_lattice(v[0]), u.velocity_to_lattice(v[1])};
     sb.profile = b.text("profile") == "parabolic" ? Profile::Parabolic : Profile::Uniform;
     sb.rho = p.rho0 + u.pressure_to_lattice(b.real("pressure")) / d2q9::cs2;
+    // What the lattice would refuse when the run starts (Lattice::set_boundary), refused here with
+    // its place, so that --check does too.
+    if (sb.kind == BoundaryKind::Periodic) continue;
+    require_subsonic(b, "velocity", std::hypot(sb.velocity[0], sb.velocity[1]));
+    if (sb.kind == BoundaryKind::Pressure && !(sb.rho > 0.0))
+      b.fail("pressure", "= " + number_text(b.real("pressure")) +
+                             " leaves the fluid no density: a gauge pressure must be above " +
+                             number_text(-u.pressure_to_model(d2q9::cs2 * p.rho0)));
   }
   for (int k = 0; k < 4; k += 2)
     if ((lc.sides[k].kind == BoundaryKind::Periodic) !=

@@ -199,6 +199,19 @@ class LbmSolver(unittest.TestCase):
             p = run([exe("lbm_solver"), tg, "--check"] + sets)
             self.assertEqual(p.returncode, 2, p.stderr)
             self.assertIn(words + " a lattice Mach number of", p.stderr)
+        # A side's speed and pressure passed --check, and the run refused them naming no key, the
+        # speed in lattice units ("boundary left: velocity 0.833333 exceeds the Mach limit 0.3").
+        st = case("schaefer_turek_2d1", "case.toml")
+        for sets, words in ((["--set", "lbm.left.velocity=[10,0]"],
+                             "--set lbm.left.velocity=[10,0]: [lbm.left] velocity gives a lattice Mach number of"),
+                            (["--set", "lbm.right.pressure=-1e9"],
+                             "--set lbm.right.pressure=-1e9: [lbm.right] pressure = -1e+09 leaves the fluid "
+                             "no density: a gauge pressure must be above")):
+            for check in (["--check"], []):
+                with tempfile.TemporaryDirectory() as d:
+                    p = run([exe("lbm_solver"), st, "--set", "output.folder=" + d] + check + sets)
+                    self.assertEqual(p.returncode, 2, p.stderr)
+                    self.assertIn(words, p.stderr)
         with tempfile.TemporaryDirectory() as d:
             text = read(case("schaefer_turek_2d1", "case.toml"))
             for line, key in (("r = 0.05\n", "v"), ("r = 0.05\nomega = 1e6\n", "omega")):
