@@ -210,8 +210,13 @@ std::string DemParticipant::output(std::uint64_t, double t, std::int64_t index) 
   return out_->write(*case_.system, index, t, fluid_fx_, fluid_fy_);
 }
 
-void DemParticipant::finish(const std::string&) {
-  if (out_) out_->close();
+void DemParticipant::finish(const std::string& reason) {
+  if (!out_) return;
+  // A row for the last step, as a standalone run ends with, however few steps the run took (a
+  // row every series_every steps alone left a shorter run an empty file). Not after a failure:
+  // that state is not one to report.
+  if (reason != "abort") out_->series(*case_.system, case_.grips);
+  out_->close();
 }
 
 } // namespace hf::dem

@@ -436,6 +436,15 @@ class PlotRun(unittest.TestCase):
             p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--set",
                      "output.folder=" + good, "--set", "coupling.end_time=0.05"])
             self.assertEqual(p.returncode, 0, p.stderr)
+            # The DEM's series ends at the run's end, as the run's does: it had a row every
+            # series_every steps only, and this run, of fewer, left it an empty file.
+            with open(os.path.join(good, "dem_series.csv")) as f:
+                dem_rows = [line.split(",") for line in f.read().splitlines()]
+            with open(os.path.join(good, "series.csv")) as f:
+                run_rows = [line.split(",") for line in f.read().splitlines()]
+            self.assertEqual(dem_rows[0][:2], ["time", "step"])
+            self.assertGreater(len(dem_rows), 1)
+            self.assertAlmostEqual(float(dem_rows[-1][0]), float(run_rows[-1][1]), delta=1e-9)
             p = self.plot(good)
             self.assertEqual(p.returncode, 0, p.stderr)
             for name in ("fig3_displacement", "fig4_events", "fig5_pressure", "timeseries"):
