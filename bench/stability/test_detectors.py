@@ -37,7 +37,7 @@ DETECTORS = [
                                                "lower the particle's speed"]),
     ("lbm_disc_outside", "lbm_solver", 2, ["[lbm.disc] x", "outside the domain"]),
     ("lbm_sides_not_paired", "lbm_solver", 2, ["left and right must both be periodic"]),
-    ("lbm_pressure_side_density", "lbm_solver", 2, ["pressure density rho must be positive"]),
+    ("lbm_pressure_side_density", "lbm_solver", 2, ["[lbm.left] pressure = -100 leaves the fluid no density"]),
     ("lbm_nan_input", "lbm_solver", 2, ["initial_velocity = nan must be a finite number"]),
     ("lbm_injection_outside", "lbm_solver", 2, ["[lbm.injection] center lies outside the domain"]),
     ("lbm_injection_no_node", "lbm_solver", 2, ["[lbm.injection] radius", "holds no lattice node"]),

@@ -342,13 +342,18 @@ CaseFile CaseFile::from_text(const std::string& text, const std::string& name,
 }
 
 void CaseFile::allow_sections(const std::vector<std::string>& allowed) const {
-  for (const auto& [k, v] : root_.as_table())
-    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end() || !v.is_table()) {
+  for (const auto& [k, v] : root_.as_table()) {
+    const bool known = std::find(allowed.begin(), allowed.end(), k) != allowed.end();
+    if (known && !v.is_table())
+      throw UsageError(location_of(v, name_) + ": '" + excerpt(k) + "' must be a section, [" +
+                       excerpt(k) + "], not a value");
+    if (!known) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "[" : ", [") + a + "]";
       throw UsageError(location_of(v, name_) + ": unknown section or top-level key '" + excerpt(k) +
                        "' (allowed: " + list + ")");
     }
+  }
 }
 
 bool CaseFile::has_section(const std::string& name) const {

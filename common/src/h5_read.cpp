@@ -1,6 +1,7 @@
 #include "hf/h5_read.hpp"
 #include "hf/errors.hpp"
 #include "hf/memory_limit.hpp"
+#include <filesystem>
 #include <hdf5.h>
 
 namespace hf {
@@ -9,7 +10,10 @@ H5Array read_h5_array(const std::string& file, const std::string& dataset,
                       const std::function<void(const std::vector<std::size_t>&)>& check) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw UsageError(file + ": cannot open as HDF5");
+  if (f < 0)
+    throw UsageError(file + (std::filesystem::is_regular_file(file)
+                                 ? ": cannot open as HDF5 (not an HDF5 file, or no read permission)"
+                                 : ": no such file"));
   const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
   if (d < 0) {
     H5Fclose(f);

@@ -1,5 +1,7 @@
 #include "hf/output_schema.hpp"
+#include "hf/errors.hpp"
 #include <filesystem>
+#include <system_error>
 
 namespace hf {
 
@@ -25,6 +27,14 @@ std::string run_folder(const CaseFile& c, const std::string& suffix) {
         "runs/" + (p.stem() == "case" && !parent.empty() ? parent : p.stem().string()) + suffix;
   }
   return std::filesystem::absolute(folder).lexically_normal().string();
+}
+
+void make_run_folder(const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error)
+    throw RunError(dir + ": cannot create the run folder (" + error.message() +
+                   "); name another with [output] folder");
 }
 
 } // namespace hf

@@ -6,7 +6,6 @@
 #include "hf/step_count.hpp"
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 
 namespace hf::dem {
@@ -64,7 +63,7 @@ int run_standalone(const CaseFile& c, bool check_only) {
   if (check_only) return 0;
   OutputSchedule outputs(interval, dt, steps);
   const std::string dir = run_folder(c, "_dem");
-  std::filesystem::create_directories(dir);
+  make_run_folder(dir);
   DemOutput out(dir, c.text());
   // Ctrl-C, SIGTERM or a closed output pipe from here on: a final output, then exit 0.
   const InterruptGuard guard;
@@ -120,7 +119,7 @@ void DemParticipant::configure(const cp::CaseText& text, cp::Message& reply) {
 void DemParticipant::set_steps(double dt, std::int64_t steps_per_window, std::int64_t, double) {
   case_.system->set_time_step(dt);
   // The output is created only when the run really starts: a --check must not wipe a run.
-  std::filesystem::create_directories(run_dir_);
+  make_run_folder(run_dir_);
   out_ = std::make_unique<DemOutput>(run_dir_, case_text_);
   steps_per_window_ = steps_per_window;
   const std::size_t n = case_.system->particles().size();

@@ -316,12 +316,20 @@ LbmCase read_lbm_case(const CaseFile& c) {
     std::filesystem::path file(mask.substr(0, colon));
     if (file.is_relative()) file = std::filesystem::path(c.name()).parent_path() / file;
     // The shape before the values: a mask of another lattice may be far too large to read.
-    const H5Array a = read_h5_array(
-        file.string(), mask.substr(colon + 1), [&](const std::vector<std::size_t>& d) {
-          if (d.size() != 2 || d[0] != std::size_t(p.ny) || d[1] != std::size_t(p.nx))
+    bool shape_refused = false;
+    H5Array a;
+    try {
+      a = read_h5_array(
+          file.string(), mask.substr(colon + 1), [&](const std::vector<std::size_t>& d) {
+            if (d.size() == 2 && d[0] == std::size_t(p.ny) && d[1] == std::size_t(p.nx)) return;
+            shape_refused = true;
             s.fail("solid_mask", "must be a (ny, nx) = (" + std::to_string(p.ny) + ", " +
                                      std::to_string(p.nx) + ") array");
-        });
+          });
+    } catch (const UsageError& e) {
+      if (shape_refused) throw;
+      s.fail("solid_mask", std::string("= \"") + mask + "\": " + e.what()); // with its place
+    }
     lc.solid.resize(a.values.size());
     for (std::size_t k = 0; k < a.values.size(); ++k) lc.solid[k] = a.values[k] != 0;
   }

@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 namespace hf::lbm {
@@ -37,7 +36,7 @@ int run_standalone_typed(const CaseFile& c, const LbmCase& lc, std::int64_t step
   auto lat = build_lattice<T>(lc);
   OutputSchedule outputs(interval, u.dt(), steps);
   const std::string dir = run_folder(c, "_lbm");
-  std::filesystem::create_directories(dir);
+  make_run_folder(dir);
   LbmOutput out(dir, c.text(), lc);
   // Ctrl-C, SIGTERM or a closed output pipe from here on: a final output, then exit 0.
   const InterruptGuard guard;
@@ -113,7 +112,7 @@ public:
                        " but the lattice's is " + number_text(case_.units->dt(), 17) +
                        " (fixed by dx, tau and nu)");
     // The output is created only when the run really starts: a --check must not wipe a run.
-    std::filesystem::create_directories(run_dir_);
+    make_run_folder(run_dir_);
     out_ = std::make_unique<LbmOutput>(run_dir_, case_text_, case_);
     steps_per_window_ = steps_per_window;
   }

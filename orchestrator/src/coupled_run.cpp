@@ -9,6 +9,7 @@
 #include "hf/cp/typed.hpp"
 #include "hf/errors.hpp"
 #include "hf/interrupt.hpp"
+#include "hf/output_schema.hpp"
 #include "hf/xdmf.hpp"
 #include "placement.hpp"
 #include "progress.hpp"
@@ -291,7 +292,7 @@ void CoupledRun::choose_placement() {
 
 void CoupledRun::start() {
   // A check writes nothing: the solvers create their outputs only once the steps are set.
-  if (!opt_.check) std::filesystem::create_directories(cfg_.run_dir);
+  if (!opt_.check) make_run_folder(cfg_.run_dir);
   std::string bind = cfg_.endpoint;
   if (bind.empty()) {
     if (opt_.attach) throw UsageError("--attach needs [coupling] endpoint = \"tcp://HOST:PORT\"");

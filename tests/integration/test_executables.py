@@ -190,6 +190,33 @@ class LbmSolver(unittest.TestCase):
             p = run([exe("lbm_solver"), os.path.join(d, "case.toml"), "--check"])
             self.assertEqual(p.returncode, 2, p.stderr)
             self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
+            # A mask file not there, or not HDF5: "<path>: cannot open as HDF5", with no key or line.
+            for name, words in (("none.h5", "none.h5: no such file"),
+                                ("case.toml", "case.toml: cannot open as HDF5 (not an HDF5 file")):
+                p = run([exe("lbm_solver"), os.path.join(d, "case.toml"), "--check",
+                         "--set", "lbm.solid_mask=%s:/solid" % os.path.join(d, name)])
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn('[lbm] solid_mask = "%s:/solid": ' % os.path.join(d, name), p.stderr)
+                self.assertIn(words, p.stderr)
+
+    def test_a_section_given_a_value_is_named_as_such(self):
+        # It was "unknown section or top-level key 'lbm'", though [lbm] is a section it knows.
+        p = run([exe("lbm_solver"), case("couette", "case.toml"), "--check", "--set", "lbm=5"])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("--set lbm=5: 'lbm' must be a section, [lbm], not a value", p.stderr)
+
+    def test_a_run_folder_that_cannot_be_made_is_named(self):
+        # A file where the folder goes ended in "run failed: filesystem error: cannot create
+        # directories: Not a directory".
+        with tempfile.TemporaryDirectory() as d:
+            blocker = write(d, "taken", "")
+            for program, path in (("lbm_solver", case("couette", "case.toml")),
+                                  ("dem_solver", case("two_discs", "case.toml")),
+                                  ("orchestrator", case("settling_disc", "case.toml"))):
+                p = run([exe(program), path, "--set", "output.folder=" + os.path.join(blocker, "run")])
+                self.assertEqual(p.returncode, 1, program + ": " + p.stderr)
+                self.assertIn(os.path.join(blocker, "run") + ": cannot create the run folder (Not a "
+                              "directory); name another with [output] folder", p.stderr)
 
     def test_a_start_faster_than_the_lattice_carries_is_refused_naming_the_key(self):
         # Only the sides' velocities were checked: these ran and stopped at step 1 with a NaN.

@@ -14,4 +14,8 @@ Schema output_schema();
 // Only named, not created: a --check writes nothing.
 std::string run_folder(const CaseFile& c, const std::string& suffix = "");
 
+// Creates the run folder `dir` and the folders above it where they are missing; RunError, naming
+// it and [output] folder, where it cannot (a file in its place, no permission).
+void make_run_folder(const std::string& dir);
+
 } // namespace hf
