@@ -408,7 +408,8 @@ void CoupledRun::configure() {
                        " is not a positive time step");
     (role == "lbm" ? dt_lbm : dt_dem_stable_) = dt;
   }
-  sub_ = subcycle(dt_lbm, cfg_.lbm_steps_per_window, dt_dem_stable_, cfg_.end_time);
+  sub_ =
+      subcycle(dt_lbm, cfg_.lbm_steps_per_window, dt_dem_stable_, cfg_.end_time, cfg_.end_time_at);
   std::ostringstream derived;
   print_derived(derived, derived_, sub_, dt_dem_stable_, cfg_);
   print_lines(std::cout, derived.str());

@@ -64,6 +64,7 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   CouplingConfig cfg;
   cfg.scheme = s.text("scheme") == "parallel" ? Scheme::Parallel : Scheme::Serial;
   cfg.end_time = s.real("end_time");
+  cfg.end_time_at = s.where("end_time");
   cfg.lbm_steps_per_window = s.integer("lbm_steps_per_window");
   cfg.step_deadline_s = s.real("step_deadline");
   cfg.connect_deadline_s = s.real("connect_deadline");

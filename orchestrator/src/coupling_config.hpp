@@ -11,6 +11,7 @@ enum class Scheme { Serial, Parallel };
 struct CouplingConfig {
   Scheme scheme = Scheme::Serial;
   double end_time = 0;
+  std::string end_time_at; // where the case sets it: file and line, or the --set
   std::int64_t lbm_steps_per_window = 1;
   double move_tolerance = 0.01; // in lattice spacings, see kinematics_filter.hpp
   bool pin = true;              // share one core for the messages (placement.hpp)

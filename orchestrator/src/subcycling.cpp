@@ -7,7 +7,7 @@
 namespace hf::orch {
 
 Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_dem_stable,
-                    double end_time) {
+                    double end_time, const std::string& end_time_at) {
   if (!(dt_lbm > 0) || !(dt_dem_stable > 0))
     throw UsageError("sub-cycling needs positive steps (LBM " + number_text(dt_lbm) +
                      ", stable DEM " + number_text(dt_dem_stable) + ")");
@@ -32,8 +32,9 @@ Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_
   s.dt_dem = s.dt_window / double(s.dem_steps);
   const double windows = std::ceil(end_time / s.dt_window * (1 - 1e-12));
   if (!(windows >= 1) || windows > 1e12)
-    throw UsageError("[coupling] end_time " + number_text(end_time) + " gives " +
-                     number_text(windows) + " windows of " + number_text(s.dt_window));
+    throw UsageError((end_time_at.empty() ? "" : end_time_at + ": ") + "[coupling] end_time " +
+                     number_text(end_time) + " gives " + number_text(windows) + " windows of " +
+                     number_text(s.dt_window));
   s.windows = std::int64_t(windows);
   return s;
 }

@@ -3,6 +3,7 @@
 // imposed DEM step never exceeds the stable one.
 #pragma once
 #include <cstdint>
+#include <string>
 
 namespace hf::orch {
 
@@ -13,8 +14,9 @@ struct Subcycling {
   std::int64_t windows = 0;
 };
 
-// Throws UsageError for non-positive steps or a window count that would overflow.
+// Throws UsageError for non-positive steps or a window count that would overflow (naming
+// end_time_at, where the case sets end_time, if given).
 Subcycling subcycle(double dt_lbm, std::int64_t lbm_steps_per_window, double dt_dem_stable,
-                    double end_time);
+                    double end_time, const std::string& end_time_at = "");
 
 } // namespace hf::orch

@@ -5,6 +5,7 @@ dead or stopped real solver with the other solver's output intact.
     test_executables.py BIN_DIR REPO_ROOT
 """
 import os
+import re
 import resource
 import signal
 import subprocess
@@ -635,6 +636,21 @@ class CoupledKeys(unittest.TestCase):
         p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
                  "--set", "coupling.step_deadline=1e6"])
         self.assertEqual(p.returncode, 0, p.stderr)
+
+    def test_an_end_time_past_any_window_count_is_refused_with_its_place(self):
+        # It was refused naming no file, line or --set.
+        with tempfile.TemporaryDirectory() as d:
+            text = read(case("settling_disc", "case.toml"))
+            text, n = re.subn(r"(?m)^end_time = .*$", "end_time = 1e300", text, count=1)
+            self.assertEqual(n, 1)
+            path = write(d, "case.toml", text)
+            line = text[:text.index("end_time = 1e300")].count("\n") + 1
+            for args, at in (([path], "%s:%d" % (path, line)),
+                             ([case("settling_disc", "case.toml"), "--set", "coupling.end_time=1e300"],
+                              "--set coupling.end_time=1e300")):
+                p = run([exe("orchestrator"), *args, "--check"])
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn(at + ": [coupling] end_time 1e+300 gives", p.stderr)
 
 
 class StandaloneStops(unittest.TestCase):
