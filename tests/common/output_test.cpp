@@ -111,6 +111,28 @@ std::string read_all(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
+
+// A full disk, played by a limit on the size of the files this process writes: a write past it
+// fails (EFBIG) instead of raising SIGXFSZ, until the limit goes out of scope.
+class FileSizeLimit {
+public:
+  explicit FileSizeLimit(rlim_t bytes) : previous_(std::signal(SIGXFSZ, SIG_IGN)) {
+    if (getrlimit(RLIMIT_FSIZE, &before_) != 0) return;
+    rlimit small = before_;
+    small.rlim_cur = bytes;
+    set_ = setrlimit(RLIMIT_FSIZE, &small) == 0;
+  }
+  ~FileSizeLimit() {
+    if (set_) setrlimit(RLIMIT_FSIZE, &before_);
+    std::signal(SIGXFSZ, previous_);
+  }
+  bool set() const { return set_; }
+
+private:
+  rlimit before_{};
+  void (*previous_)(int);
+  bool set_ = false;
+};
 } // namespace
 
 // A file the disk cannot take in full leaves the old one whole and no temporary file: the check
@@ -120,22 +142,18 @@ TEST(ReplaceFile, ACutWriteLeavesTheOldFileWhole) {
   const std::string path = temp_path("summary.json");
   replace_file(path, "old", "run summary");
   EXPECT_EQ(read_all(path), "old");
-  rlimit before{};
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
-  const auto previous = std::signal(SIGXFSZ, SIG_IGN); // the write fails instead (EFBIG)
-  rlimit small = before;
-  small.rlim_cur = 512;
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
   bool thrown = false;
-  try {
-    // Less than the stream's buffer: the failure shows only at the close.
-    replace_file(path, std::string(1000, 'x'), "run summary");
-  } catch (const RunError& e) {
-    thrown = true;
-    EXPECT_NE(std::string(e.what()).find("cannot write the run summary"), std::string::npos);
+  {
+    const FileSizeLimit limit(512);
+    ASSERT_TRUE(limit.set());
+    try {
+      // Less than the stream's buffer: the failure shows only at the close.
+      replace_file(path, std::string(1000, 'x'), "run summary");
+    } catch (const RunError& e) {
+      thrown = true;
+      EXPECT_NE(std::string(e.what()).find("cannot write the run summary"), std::string::npos);
+    }
   }
-  setrlimit(RLIMIT_FSIZE, &before);
-  std::signal(SIGXFSZ, previous);
   EXPECT_TRUE(thrown);
   EXPECT_EQ(read_all(path), "old");
   EXPECT_FALSE(std::ifstream(path + ".tmp").good());
@@ -165,25 +183,21 @@ TEST(SeriesCsv, ARowTheDiskCannotTakeLeavesTheRowsBeforeIt) {
   // With a file-size limit in place of a full disk, rows go out until one does not fit: the file
   // keeps the whole rows before it, and the error names the file.
   const std::string path = temp_path("full.csv");
-  rlimit before{};
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
-  const auto previous = std::signal(SIGXFSZ, SIG_IGN); // the write fails instead (EFBIG)
-  rlimit small = before;
-  small.rlim_cur = 1000;
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
   std::string error;
   int rows = 0;
-  try {
-    SeriesCsv s(path);
-    for (; rows < 100; ++rows) {
-      s.add("%d,%s", rows, std::string(30, 'x').c_str()); // 33 to 34 bytes a row
-      s.end_row();
+  {
+    const FileSizeLimit limit(1000);
+    ASSERT_TRUE(limit.set());
+    try {
+      SeriesCsv s(path);
+      for (; rows < 100; ++rows) {
+        s.add("%d,%s", rows, std::string(30, 'x').c_str()); // 33 to 34 bytes a row
+        s.end_row();
+      }
+    } catch (const RunError& e) {
+      error = e.what();
     }
-  } catch (const RunError& e) {
-    error = e.what();
   }
-  setrlimit(RLIMIT_FSIZE, &before);
-  std::signal(SIGXFSZ, previous);
   EXPECT_NE(error.find(path + ": cannot write the time series"), std::string::npos) << error;
   EXPECT_NE(error.find("it ends at its last whole row"), std::string::npos) << error;
   const std::string text = read_all(path);
