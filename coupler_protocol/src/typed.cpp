@@ -1,11 +1,45 @@
 #include "hf/cp/typed.hpp"
 #include "hf/cp/protocol_error.hpp"
+#include "hf/number_text.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 namespace hf::cp {
+
+void require_finite(const std::string& label, const char* name, const std::vector<double>& values,
+                    std::size_t per_item) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      throw ProtocolError(label + ": " + name + " of item " + std::to_string(i / per_item) +
+                          " is " + number_text(values[i]) + ", not a finite number");
+}
+
+void require_state(const std::string& label, const ParticleSet& p) {
+  require_finite(label, "radius", p.radius, 1);
+  require_finite(label, "x", p.x, 2);
+  require_finite(label, "v", p.v, 2);
+  require_finite(label, "omega", p.omega, 1);
+}
+
+void require_state(const std::string& label, const Kinematics& k) {
+  require_finite(label, "x", k.x, 2);
+  require_finite(label, "v", k.v, 2);
+  require_finite(label, "omega", k.omega, 1);
+}
+
+void require_state(const std::string& label, const Forces& f) {
+  require_finite(label, "force", f.force, 2);
+  require_finite(label, "torque", f.torque, 1);
+  require_finite(label, "drag", f.drag, 2);
+  // A drag slows what it acts on: a negative one would feed the motion it damps.
+  for (std::size_t i = 0; i < f.drag.size(); ++i)
+    if (f.drag[i] < 0)
+      throw ProtocolError(label + ": drag of item " + std::to_string(i / 2) + " is " +
+                          number_text(f.drag[i]) + ", negative");
+}
 
 Message to_message(const Hello& h) {
   Message m = make_message(MessageType::Hello);

@@ -147,6 +147,7 @@ cp::Message DemParticipant::step(const cp::Message& m) {
   System& sys = *case_.system;
   const std::size_t n = sys.particles().size();
   cp::forces_from(m, forces_);
+  cp::require_state(m.label(), forces_);
   // Particles absent from the message border no fluid: they get no fluid force.
   std::fill(fluid_fx_.begin(), fluid_fx_.end(), 0.0);
   std::fill(fluid_fy_.begin(), fluid_fy_.end(), 0.0);

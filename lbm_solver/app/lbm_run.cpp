@@ -120,6 +120,7 @@ public:
   bool owns_particles() const override { return false; }
 
   void receive_particles(const cp::ParticleSet& set) override {
+    cp::require_state("STATIC", set);
     first_particle_ = lat_->disc_count();
     const LatticeParams& p = case_.params;
     std::vector<Disc> discs;
@@ -143,6 +144,7 @@ public:
 
   cp::Message step(const cp::Message& m) override {
     cp::kinematics_from(m, kin_);
+    cp::require_state(m.label(), kin_);
     // Before the moves: the fluid momentum of the nodes a move covers goes to the disc's sums,
     // part of this window's exchange as the refill of the nodes it uncovers is (Lallemand and
     // Luo 2003).
@@ -231,11 +233,13 @@ private:
                      number_text(case_.y0 + d.y * u.dx()) +
                      "), outside the lattice: the DEM let it through a wall or went unstable; "
                      "lower the DEM time step (dem.safety_factor) or check the walls");
-    // sqrt, not hypot, for every particle every window: a speed that overflows is inf, refused.
-    const double mach = d2q9::mach_number(std::sqrt(d.vx * d.vx + d.vy * d.vy));
+    // Its fastest surface point, the spin's on the rim added to the centre's speed; sqrt, not
+    // hypot, for every particle every window: a speed that overflows is inf, refused.
+    const double speed = std::sqrt(d.vx * d.vx + d.vy * d.vy);
+    const double mach = d2q9::mach_number(speed + std::abs(d.omega) * d.radius);
     if (!(mach <= p.max_mach))
-      throw RunError(who() + "moves at " +
-                     number_text(u.velocity_to_model(std::hypot(d.vx, d.vy))) + ", Mach " +
+      throw RunError(who() + "moves at " + number_text(u.velocity_to_model(speed)) +
+                     " and spins at " + number_text(d.omega / u.dt()) + ", its surface at Mach " +
                      number_text(mach) + " on the lattice (limit " + number_text(p.max_mach) +
                      "): the fluid cannot follow it; lower the forces that drive it, or tau (a "
                      "shorter LBM step)");

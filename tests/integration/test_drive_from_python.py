@@ -162,6 +162,38 @@ class DriveSolvers(unittest.TestCase):
         self.assertIn("STEP: forces of window -1 for window 0", err.text("reason"))
         self.assertEqual(proc.wait(timeout=10), 1)
 
+    def test_values_no_state_has_are_refused_as_the_messages_fault(self):
+        # A NaN force was integrated and reported as the DEM's own instability ("lower the time
+        # step"); a NaN spin as the lattice's ("density is NaN ... raise tau"); a NaN velocity in
+        # STATIC as a bad case, exit 2.
+        r = self.router
+        for arrays, words in (({"force": np.array([[np.nan, 0.0], [0.0, 0.0]])},
+                               "STEP: force of item 0 is nan, not a finite number"),
+                              ({"drag": np.array([[1.0, 1.0], [-1.0, 1.0]])},
+                               "STEP: drag of item 1 is -1, negative")):
+            proc, _, _ = self.configured_dem()
+            step = {"index": np.arange(2, dtype=np.uint32), "force": np.zeros((2, 2)),
+                    "torque": np.zeros(2)}
+            step.update(arrays)
+            r.send("dem", hfcp.Message(hfcp.STEP, window=0, meta={"t": "0", "forces_window": "0"},
+                                       arrays=step))
+            self.assert_refused(proc, words)
+        disc = {"id": np.zeros(1, dtype=np.uint64), "radius": np.array([0.1]),
+                "x": np.array([[0.5, 2.0]]), "v": np.zeros((1, 2)), "omega": np.zeros(1)}
+        proc, _ = self.configured_lbm({})
+        self.assertTrue(r.receive()[1].reply)
+        r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"},
+                                   arrays=dict(disc, v=np.array([[np.nan, 0.0]]))))
+        self.assert_refused(proc, "STATIC: v of item 0 is nan, not a finite number")
+        proc, _ = self.configured_lbm({})
+        self.assertTrue(r.receive()[1].reply)
+        r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"}, arrays=disc))
+        self.assertTrue(r.receive()[1].reply)
+        r.send("lbm", hfcp.Message(hfcp.STEP, window=0, meta={"t": "0"}, arrays={
+            "index": np.zeros(1, dtype=np.uint32), "x": np.array([[0.5, 2.0]]),
+            "v": np.zeros((1, 2)), "omega": np.array([1e6])}))
+        self.assert_refused(proc, "moves at 0 and spins at 1e+06, its surface at Mach")
+
     def test_a_message_out_of_order_is_answered_with_an_error(self):
         for name, role in (("dem_solver", "dem"), ("lbm_solver", "lbm")):
             proc = self.start(name)

@@ -3,7 +3,9 @@
 #include "hf/cp/protocol_error.hpp"
 #include "hf/cp/typed.hpp"
 #include "pattern.hpp"
+#include <cmath>
 #include <gtest/gtest.h>
+#include <limits>
 
 using namespace hf::cp;
 using hf::cp::test::pattern;
@@ -185,6 +187,43 @@ TEST(Refused, ParticleIdsTwice) {
   }
   set.id = {4, 9, 5};
   EXPECT_EQ(particle_set_from(to_message(set, "initial")).id, set.id);
+}
+
+// NaN or inf in a peer's state, forces or drag was taken: the DEM integrated it and stopped
+// with "non-finite position: lower the time step", the LBM with a NaN density. The decoders
+// carry any value (the transport tests send every bit pattern); the solvers check the values.
+TEST(Refused, ValuesNoStateHas) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto refused = [](auto check, const std::string& words) {
+    try {
+      check();
+      ADD_FAILURE() << "accepted: " << words;
+    } catch (const ProtocolError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  ParticleSet set{{1, 2}, {1, 1}, {0, 0, 3, 3}, {0, 0, 0, 0}, {0, 0}};
+  set.v[3] = nan;
+  const ParticleSet carried = particle_set_from(to_message(set, "initial"));
+  EXPECT_TRUE(std::isnan(carried.v[3]));
+  refused([&] { require_state("STATIC", carried); },
+          "STATIC: v of item 1 is nan, not a finite number");
+  set.v[3] = 0;
+  set.omega[0] = inf;
+  refused([&] { require_state("STATIC", set); }, "omega of item 0 is inf");
+  Kinematics k{{0, 1}, {0, 0, 1, 1}, {0, 0, 0, 0}, {0, 0}};
+  k.x[2] = -inf;
+  refused([&] { require_state("STEP", k); }, "STEP: x of item 1 is -inf");
+  Forces f{{0, 1}, {0, 0, 0, 0}, {0, 0}, {1, 1, 1, 1}};
+  f.force[1] = nan;
+  refused([&] { require_state("RESULT", f); }, "force of item 0 is nan");
+  f.force[1] = 0;
+  f.drag[2] = -1;
+  refused([&] { require_state("RESULT", f); }, "drag of item 1 is -1, negative");
+  f.drag[2] = 0;
+  require_state("RESULT", f);
+  require_state("STEP", Kinematics{{0}, {0, 0}, {0, 0}, {0}});
 }
 
 TEST(Refused, MalformedMetadata) {
