@@ -251,6 +251,12 @@ DemCase read_dem_case(const CaseFile& c) {
                      "particles_file or [[dem.particle]]), found " +
                      std::to_string(sources));
   if (pk.x.empty()) throw UsageError(c.name() + ": [dem] the particle source gives no particles");
+  if (!listed.empty()) {
+    const auto [later, earlier] = shared_centre(pk);
+    if (later >= 0)
+      listed[std::size_t(later)].fail("x", "is the centre of particle " + std::to_string(earlier) +
+                                               " too: two discs on one centre have no contact");
+  }
 
   Particles p = Particles::from_discs(pk.x, pk.y, pk.r, dc.density);
   for (std::size_t k = 0; k < listed.size(); ++k) {

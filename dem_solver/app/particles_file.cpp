@@ -50,7 +50,14 @@ Packing read_particles_file(const std::string& path, const std::string& case_pat
   }
   if (!std::isfinite(hi[0] - lo[0]) || !std::isfinite(hi[1] - lo[1]))
     throw UsageError(p.string() + ": the discs spread over more than a double can span");
-  // Two discs on one centre have no direction between them (their contact is undefined).
+  const auto [later, earlier] = shared_centre(pk);
+  if (later >= 0)
+    throw UsageError(row(std::size_t(later)) + ": the same centre as disc " +
+                     std::to_string(earlier));
+  return pk;
+}
+
+std::pair<long, long> shared_centre(const Packing& pk) {
   std::vector<std::size_t> order(pk.x.size());
   std::iota(order.begin(), order.end(), std::size_t(0));
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -59,8 +66,8 @@ Packing read_particles_file(const std::string& path, const std::string& case_pat
   });
   for (std::size_t k = 1; k < order.size(); ++k)
     if (pk.x[order[k]] == pk.x[order[k - 1]] && pk.y[order[k]] == pk.y[order[k - 1]])
-      throw UsageError(row(order[k]) + ": the same centre as disc " + std::to_string(order[k - 1]));
-  return pk;
+      return {long(order[k]), long(order[k - 1])};
+  return {-1, -1};
 }
 
 } // namespace hf::dem

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <limits>
 #include <sstream>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -252,4 +253,20 @@ TEST(OutputSchedule, AnIntervalBelowAStepWritesEveryStepAndOnePastTheRunTheLastO
   EXPECT_EQ(output_steps(0.1, 1.0, 5, 3), (std::vector<std::int64_t>{1, 2, 3, 4, 5}));
   EXPECT_EQ(output_steps(1e300, 1e-3, 1000, 7), (std::vector<std::int64_t>{1000}));
   EXPECT_EQ(output_steps(2.0, 1.0, 5, 10), (std::vector<std::int64_t>{2, 4, 5}));
+}
+
+TEST(StepCount, AStepNoRunCanTakeIsRefusedNotRunAsNoStep) {
+  // An infinite step (no stiffness anywhere bounds the DEM's) cast to a count gave zero steps.
+  for (const double dt : {std::numeric_limits<double>::infinity(), 0.0, -1.0,
+                          std::numeric_limits<double>::quiet_NaN()}) {
+    try {
+      step_count("case.toml: [dem]", 1.0, dt);
+      ADD_FAILURE() << dt;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("case.toml: [dem] the time step comes out as"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_EQ(step_count("x:", 1.0, 0.25), 4);
 }

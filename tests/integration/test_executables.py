@@ -302,12 +302,15 @@ class DemSolver(unittest.TestCase):
     def test_an_end_time_beyond_any_step_count_is_refused(self):
         check_refuses_endless_run(self, "dem_solver", case("two_discs", "case.toml"), "dem")
 
-    def test_an_infinite_critical_step_is_refused_not_run_as_no_step(self):
-        # Two coincident discs: no contact has a direction, so no stiffness bounds the step.
-        p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--check", "--set",
-                 "dem.particle=[{x=[0.0,0.0],r=0.5},{x=[0.0,0.0],r=0.5}]", "--set", "dem.time_step=0"])
-        self.assertEqual(p.returncode, 2, p.stderr)
-        self.assertIn("[dem] the time step comes out as inf", p.stderr)
+    def test_two_listed_discs_on_one_centre_are_refused(self):
+        # No contact between them has a direction, so no stiffness bounds the step: with the step
+        # derived it came out infinite, and with dem.time_step set --check passed ("critical step
+        # inf") and the run stopped as unstable, exit 1. A particles file was refused so already.
+        for step in (["--set", "dem.time_step=0"], []):
+            p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--check", "--set",
+                     "dem.particle=[{x=[0.0,0.0],r=0.5},{x=[0.0,0.0],r=0.4}]"] + step)
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("[dem.particle] x is the centre of particle 0 too", p.stderr)
 
     def test_step_above_the_critical_one_is_refused_with_both_numbers(self):
         p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--set", "dem.time_step=0.1"])
