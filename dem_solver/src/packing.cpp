@@ -13,24 +13,31 @@
 
 namespace hf::dem {
 
-void PackingParams::validate() const {
-  if (!(width > 0.0 && height > 0.0)) throw UsageError("packing: width and height must be > 0");
+PackingParams::Fault PackingParams::fault() const {
+  if (!(width > 0.0 && height > 0.0)) return {"width", "and height must be > 0"};
   if (!(r_min > 0.0 && r_max >= r_min))
-    throw UsageError("packing: need 0 < r_min <= r_max (got " + number_text(r_min) + ", " +
-                     number_text(r_max) + ")");
+    return {"r_min", "and r_max need 0 < r_min <= r_max (got " + number_text(r_min) + ", " +
+                         number_text(r_max) + ")"};
   if (2.0 * r_max > std::min(width, height))
-    throw UsageError("packing: r_max " + number_text(r_max) + " too large for the rectangle");
-  if (!(hole_radius >= 0.0)) throw UsageError("packing: hole_radius must be >= 0");
-  if (max_failures < 1) throw UsageError("packing: max_failures must be >= 1");
-  if (!(contact_tolerance >= 0.0)) throw UsageError("packing: contact_tolerance must be >= 0");
+    return {"r_max", number_text(r_max) + " is too large for the " + number_text(width) + " x " +
+                         number_text(height) + " rectangle (more than half its shorter side)"};
+  if (!(hole_radius >= 0.0)) return {"hole_radius", "must be >= 0"};
+  if (max_failures < 1) return {"max_failures", "must be >= 1"};
+  if (!(contact_tolerance >= 0.0)) return {"contact_tolerance", "must be >= 0"};
   // Filling takes time and memory by the disc; discs of radius r_min alone bound their count.
   const double most = width * height / (3.141592653589793 * r_min * r_min);
   if (!(most <= 1e8)) {
     std::ostringstream m;
-    m << "packing: r_min " << r_min << " in a " << width << " x " << height
-      << " rectangle allows up to " << most << " discs, more than the 1e8 a packing may have";
-    throw UsageError(m.str());
+    m << r_min << " in a " << width << " x " << height << " rectangle allows up to " << most
+      << " discs, more than the 1e8 a packing may have";
+    return {"r_min", m.str()};
   }
+  return {};
+}
+
+void PackingParams::validate() const {
+  const Fault f = fault();
+  if (!f.name.empty()) throw UsageError("packing: " + f.name + " " + f.why);
 }
 
 namespace {

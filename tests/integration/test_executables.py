@@ -335,7 +335,14 @@ class DemSolver(unittest.TestCase):
                      "[dem.lattice] nx times ny is more than the 1e7 discs"),
                     ([case("borehole_small", "case.toml"), "--check", "--set",
                       "dem.packing.r_min=1e-300"],
-                     "packing: r_min 1e-300 in a 25 x 25 rectangle allows up to inf discs"),
+                     "--set dem.packing.r_min=1e-300: [dem.packing] r_min 1e-300 in a 25 x 25 "
+                     "rectangle allows up to inf discs"),
+                    # These named neither the case nor the key ("packing: hole_radius must be >= 0").
+                    ([case("servo_compression", "case.toml"), "--check", "--set",
+                      "dem.packing.hole=[5.0,10.0,-3.0]"],
+                     "--set dem.packing.hole=[5.0,10.0,-3.0]: [dem.packing] hole radius must be >= 0"),
+                    ([case("servo_compression", "case.toml"), "--check", "--set", "dem.packing.r_max=100"],
+                     "[dem.packing] r_max 100 is too large for the 10 x 20 rectangle"),
                     (["pack", "--width", "25", "--height", "25", "--r-min", "1e-3", "--r-max", "1",
                       "--out", out],
                      "allows up to 1.98944e+08 discs, more than the 1e8")):

@@ -2,6 +2,7 @@
 // arrays in and out: the caller writes them to a file or builds Particles from them.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace hf::dem {
@@ -20,7 +21,12 @@ struct PackingParams {
   int max_failures = 3000;
   // Pairs with a gap below this times the smaller radius count as touching (coordination).
   double contact_tolerance = 1e-6;
-  void validate() const;
+  // What no packing can be made from: the parameter at fault and why, or an empty name.
+  struct Fault {
+    std::string name, why;
+  };
+  Fault fault() const;
+  void validate() const; // UsageError "packing: NAME WHY" at a fault
 };
 
 struct Packing {
