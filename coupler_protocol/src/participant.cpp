@@ -83,10 +83,11 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
           require(State::Greeted, m);
           if (m.meta.count("solver_deadline")) {
             const double s = m.number("solver_deadline");
-            if (!(s > 0 && s <= 1e6))
+            // Counted in whole milliseconds: below one it came out as 0 ms, no wait at all.
+            if (!(s >= 1e-3 && s <= 1e6))
               throw ProtocolError("CONFIG: solver_deadline = " + m.text("solver_deadline") +
-                                  " is not a number of seconds in (0, 1e6]");
-            deadline = Millis(std::int64_t(s * 1000));
+                                  " is not a number of seconds in [0.001, 1e6]");
+            deadline = Millis(std::int64_t(std::ceil(s * 1000)));
           }
           CaseText c{m.text("case"), m.text("case_name"), m.text("run_dir"), {}};
           if (m.meta.count("overrides")) c.overrides = split_lines(m.meta.at("overrides"));

@@ -194,6 +194,22 @@ class DriveSolvers(unittest.TestCase):
             "v": np.zeros((1, 2)), "omega": np.array([1e6])}))
         self.assert_refused(proc, "moves at 0 and spins at 1e+06, its surface at Mach")
 
+    def test_a_solver_deadline_below_a_millisecond_is_refused(self):
+        # 1e-9 s was taken and counted down to 0 ms: the solver gave up 8 ms after its reply, "no
+        # message within 0 ms".
+        proc = self.start("dem_solver")
+        r = self.router
+        got, _ = r.receive()
+        r.send(got, hfcp.Message(hfcp.HELLO, reply=True, meta={"name": "test", "version": "1"}))
+        path = os.path.join(ROOT, "cases", "two_discs", "case.toml")
+        with open(path) as f:
+            text = f.read()
+        r.send("dem", hfcp.Message(hfcp.CONFIG, meta={
+            "stage": "case", "case": text, "case_name": path, "run_dir": self.tmp.name,
+            "solver_deadline": "1e-9"}))
+        self.assert_refused(proc, "CONFIG: solver_deadline = 1e-9 is not a number of seconds in "
+                                  "[0.001, 1e6]")
+
     def test_a_message_out_of_order_is_answered_with_an_error(self):
         for name, role in (("dem_solver", "dem"), ("lbm_solver", "lbm")):
             proc = self.start(name)
