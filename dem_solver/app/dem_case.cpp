@@ -2,6 +2,7 @@
 #include "hf/dem/packing.hpp"
 #include "hf/errors.hpp"
 #include "hf/h5_file.hpp"
+#include "hf/number_text.hpp"
 #include "particles_file.hpp"
 #include <cmath>
 
@@ -285,11 +286,18 @@ DemCase read_dem_case(const CaseFile& c) {
   sp.skin = s.real("skin");
   sp.energy_every = dc.series_every;
 
+  // A disc in two grips would move as the later and count in both grips' forces.
+  std::vector<int> gripped_by(p.size(), -1);
   for (const Section& gs : s.table_array("grip", grip_schema())) {
     const auto b = gs.reals("box"), v = gs.reals("velocity");
     Grip grip;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.x[i] >= b[0] && p.x[i] <= b[1] && p.y[i] >= b[2] && p.y[i] <= b[3]) {
+        if (gripped_by[i] >= 0)
+          gs.fail("box", "holds particle " + std::to_string(i) + " at (" + number_text(p.x[i]) +
+                             ", " + number_text(p.y[i]) + "), which grip " +
+                             std::to_string(gripped_by[i]) + " holds already");
+        gripped_by[i] = int(dc.grips.size());
         p.fixed[i] = kFixAll;
         p.vx[i] = v[0], p.vy[i] = v[1], p.omega[i] = 0;
         grip.particles.push_back(std::uint32_t(i));

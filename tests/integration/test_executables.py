@@ -302,6 +302,15 @@ class DemSolver(unittest.TestCase):
     def test_an_end_time_beyond_any_step_count_is_refused(self):
         check_refuses_endless_run(self, "dem_solver", case("two_discs", "case.toml"), "dem")
 
+    def test_a_disc_in_two_grips_is_refused(self):
+        # It ran: the disc moved as the later grip, and its reaction counted in both grips' forces.
+        p = run([exe("dem_solver"), case("triangular_tension", "case.toml"), "--check", "--set",
+                 "dem.grip=[{box=[-1.0,100.0,-1.0,0.6],velocity=[0.0,0.0]},"
+                 "{box=[-1.0,100.0,-1.0,100.0],velocity=[0.0,1.0e-3]}]"])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("[dem.grip] box holds particle 0 at (0.5, 0.5), which grip 0 holds already",
+                      p.stderr)
+
     def test_two_listed_discs_on_one_centre_are_refused(self):
         # No contact between them has a direction, so no stiffness bounds the step: with the step
         # derived it came out infinite, and with dem.time_step set --check passed ("critical step
