@@ -3,6 +3,7 @@
 #include "hf/memory_limit.hpp"
 #include <filesystem>
 #include <hdf5.h>
+#include <system_error>
 
 namespace hf {
 
@@ -10,10 +11,14 @@ H5Array read_h5_array(const std::string& file, const std::string& dataset,
                       const std::function<void(const std::vector<std::size_t>&)>& check) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0)
-    throw UsageError(file + (std::filesystem::is_regular_file(file)
+  if (f < 0) {
+    std::error_code error; // the forms that do not throw: a path past reading is "not there"
+    const bool exists = std::filesystem::exists(file, error);
+    throw UsageError(file + (!exists ? ": no such file"
+                             : std::filesystem::is_regular_file(file, error)
                                  ? ": cannot open as HDF5 (not an HDF5 file, or no read permission)"
-                                 : ": no such file"));
+                                 : ": is not a file"));
+  }
   const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
   if (d < 0) {
     H5Fclose(f);

@@ -27,7 +27,7 @@ void SeriesCsv::add(const char* format, ...) {
   va_start(args, format);
   const int n = std::vsnprintf(piece, sizeof piece, format, args);
   va_end(args);
-  if (n < 0) return;
+  if (n < 0) throw RunError(path_ + ": cannot format a row of the time series");
   if (std::size_t(n) < sizeof piece) {
     row_.append(piece, std::size_t(n));
     return;

@@ -192,8 +192,10 @@ class LbmSolver(unittest.TestCase):
             self.assertEqual(p.returncode, 2, p.stderr)
             self.assertIn("solid_mask must be a (ny, nx) = (32, 4) array", p.stderr)
             # A mask file not there, or not HDF5: "<path>: cannot open as HDF5", with no key or line.
+            os.mkdir(os.path.join(d, "folder.h5"))
             for name, words in (("none.h5", "none.h5: no such file"),
-                                ("case.toml", "case.toml: cannot open as HDF5 (not an HDF5 file")):
+                                ("case.toml", "case.toml: cannot open as HDF5 (not an HDF5 file"),
+                                ("folder.h5", "folder.h5: is not a file")):
                 p = run([exe("lbm_solver"), os.path.join(d, "case.toml"), "--check",
                          "--set", "lbm.solid_mask=%s:/solid" % os.path.join(d, name)])
                 self.assertEqual(p.returncode, 2, p.stderr)
