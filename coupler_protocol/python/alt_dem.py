@@ -121,8 +121,11 @@ class AltDem(hfcp.Participant):
         index = msg.array("index", np.uint32, 1)[:, 0]
         self.fluid_f[:] = 0
         self.fluid_t[:] = 0
-        self.fluid_f[index] = msg.array("force", np.float64, 2)
-        self.fluid_t[index] = msg.array("torque", np.float64, 1)[:, 0]
+        force, torque = msg.array("force", np.float64, 2), msg.array("torque", np.float64, 1)
+        hfcp.require_finite(msg.label, "force", force)
+        hfcp.require_finite(msg.label, "torque", torque)
+        self.fluid_f[index] = force
+        self.fluid_t[index] = torque[:, 0]
         dt = self.dt
         f = self.forces()
         for _ in range(self.per_window):  # velocity Verlet

@@ -9,6 +9,7 @@
 
 namespace hf::cp {
 
+namespace {
 void require_finite(const std::string& label, const char* name, const std::vector<double>& values,
                     std::size_t per_item) {
   for (std::size_t i = 0; i < values.size(); ++i)
@@ -16,6 +17,7 @@ void require_finite(const std::string& label, const char* name, const std::vecto
       throw ProtocolError(label + ": " + name + " of item " + std::to_string(i / per_item) +
                           " is " + number_text(values[i]) + ", not a finite number");
 }
+} // namespace
 
 void require_state(const std::string& label, const ParticleSet& p) {
   require_finite(label, "radius", p.radius, 1);

@@ -144,11 +144,11 @@ Packing read_packing(const Section& s) {
   const auto hole = s.reals("hole");
   pp.hole_x = hole[0], pp.hole_y = hole[1], pp.hole_radius = hole[2];
   pp.seed = std::uint64_t(s.integer("seed"));
-  // At its place in the case: the packing names its own parameters.
-  const PackingParams::Fault fault = pp.fault();
-  if (!fault.name.empty())
-    s.fail(fault.name == "hole_radius" ? "hole" : fault.name,
-           (fault.name == "hole_radius" ? "radius " : "") + fault.why);
+  // At its place in the case, where the hole's radius is the third of `hole`.
+  if (const PackingParams::Fault f = pp.fault(); !f.name.empty()) {
+    if (f.name == "hole_radius") s.fail("hole", "radius " + f.why);
+    s.fail(f.name, f.why);
+  }
   Packing pk = generate_packing(pp);
   const auto crop = s.reals("crop_circle");
   if (crop[2] > 0) pk = crop_to_circle(pk, crop[0], crop[1], crop[2]);

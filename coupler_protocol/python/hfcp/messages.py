@@ -32,6 +32,17 @@ class VersionError(ProtocolError):
     """The peer speaks another major version."""
 
 
+def require_finite(label, name, values):
+    """A value no physical state has (NaN, infinite) is the message at fault: a solver refuses it
+    where the message is known (PROTOCOL.md section 9). The decoders carry any value."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.size == 0:
+        return
+    bad = np.flatnonzero(~np.isfinite(values.reshape(len(values), -1)).all(axis=1))
+    if len(bad):
+        raise ProtocolError("%s: %s of item %d is not a finite number" % (label, name, bad[0]))
+
+
 def type_name(t):
     return _TYPE_NAMES.get(t, "type %d" % t)
 

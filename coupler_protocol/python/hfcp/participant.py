@@ -117,10 +117,11 @@ def run_participant(p, endpoint):
                     require("greeted", m)
                     if "solver_deadline" in m.meta:
                         seconds = m.number("solver_deadline")
-                        if not 0 < seconds <= 1e6:
+                        # Counted in whole milliseconds: below one it would be no wait at all.
+                        if not 1e-3 <= seconds <= 1e6:
                             raise ProtocolError("CONFIG: solver_deadline = %s is not a number of "
-                                                "seconds in (0, 1e6]" % m.text("solver_deadline"))
-                        deadline_ms = int(seconds * 1000)
+                                                "seconds in [0.001, 1e6]" % m.text("solver_deadline"))
+                        deadline_ms = int(math.ceil(seconds * 1000))
                     overrides = [o for o in m.meta.get("overrides", "").split("\n") if o]
                     p.configure(CaseText(m.text("case"), m.text("case_name"), m.text("run_dir"),
                                          overrides), meta)

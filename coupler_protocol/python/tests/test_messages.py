@@ -50,6 +50,16 @@ class RoundTrip(unittest.TestCase):
 
 
 class Refused(unittest.TestCase):
+    def test_values_no_state_has(self):
+        # The decoders carry any value; a solver refuses NaN or inf in a state or a force.
+        hfcp.require_finite("STEP", "force", np.zeros((3, 2)))
+        hfcp.require_finite("STEP", "force", np.zeros((0, 2)))
+        for values, item in ((np.array([[0.0, 0.0], [np.nan, 1.0]]), 1),
+                             (np.array([[np.inf], [0.0]]), 0)):
+            with self.assertRaises(hfcp.ProtocolError) as e:
+                hfcp.require_finite("STEP", "force", values)
+            self.assertEqual(str(e.exception), "STEP: force of item %d is not a finite number" % item)
+
     def frames(self):
         return [bytes(f) for f in hfcp.encode(sample(hfcp.STEP))]
 

@@ -48,10 +48,7 @@ void forces_from(const Message& m, Forces& into);
 // A value no physical state has (NaN, infinite; a negative drag): the message at fault, refused
 // by a solver where the message is known (PROTOCOL.md section 9), not met steps later as an
 // instability it would blame on its own time step. The decoders above carry any value, as the
-// transport must. `label`: the message's (STEP, STATIC, ...); `per_item`: the array's components
-// per item.
-void require_finite(const std::string& label, const char* name, const std::vector<double>& values,
-                    std::size_t per_item);
+// transport must. `label`: the message's (STEP, STATIC, ...).
 void require_state(const std::string& label, const ParticleSet& p);
 void require_state(const std::string& label, const Kinematics& k);
 void require_state(const std::string& label, const Forces& f);
