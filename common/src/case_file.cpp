@@ -1,7 +1,9 @@
 #include "hf/case_file.hpp"
 #include "hf/errors.hpp"
+#include "hf/utf8.hpp"
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -94,7 +96,22 @@ void check_nesting(const std::string& text, const std::string& name) {
   }
 }
 
+// TOML is UTF-8, and the case text goes to the solvers in metadata that must be (PROTOCOL.md
+// section 5); the parser itself takes a stray byte in a comment for "an invalid key".
+void check_utf8(const std::string& text, const std::string& name) {
+  const std::size_t at = invalid_utf8_at(text);
+  if (at == std::string::npos) return;
+  const std::size_t line_start = text.rfind('\n', at) + 1; // npos + 1 is 0
+  const auto line = 1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n');
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02x", static_cast<unsigned char>(text[at]));
+  throw UsageError(name + ":" + std::to_string(line) + ": byte " + byte + " at column " +
+                   std::to_string(at - line_start + 1) +
+                   " is not UTF-8; a case file is UTF-8 text (convert it, e.g. with iconv)");
+}
+
 toml::value parse_text(const std::string& text, const std::string& name) {
+  check_utf8(text, name);
   check_nesting(text, name);
   std::istringstream in(text);
   try {
@@ -117,6 +134,9 @@ void merge(toml::value& into, const toml::value& from) {
 }
 
 void apply_override(toml::value& root, const std::string& spec) {
+  if (invalid_utf8_at(spec) != std::string::npos)
+    throw UsageError("--set " + excerpt(valid_utf8(spec)) +
+                     ": not UTF-8 text (each byte that is not shows as U+FFFD)");
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0)
     throw UsageError("--set " + excerpt(spec) + ": expected section.key=value");

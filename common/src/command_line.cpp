@@ -1,6 +1,7 @@
 #include "hf/command_line.hpp"
 #include "hf/endpoint_syntax.hpp"
 #include "hf/errors.hpp"
+#include "hf/utf8.hpp"
 #include "hf/version.hpp"
 #include <algorithm>
 #include <cstdlib>
@@ -95,10 +96,10 @@ int run_main(const std::string& program, const std::function<int()>& body) {
   try {
     return body();
   } catch (const UsageError& e) {
-    std::cerr << program << ": error: " << e.what() << "\n";
+    std::cerr << program << ": error: " << valid_utf8(e.what()) << "\n";
     return 2;
   } catch (const RunError& e) {
-    std::cerr << program << ": run failed: " << e.what() << "\n";
+    std::cerr << program << ": run failed: " << valid_utf8(e.what()) << "\n";
     return 1;
   } catch (const std::bad_alloc&) {
     // Past the checks made before a run (which count the arrays every run needs), a request the
@@ -109,7 +110,7 @@ int run_main(const std::string& program, const std::function<int()>& body) {
                  "stay valid\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << program << ": run failed: " << e.what() << "\n";
+    std::cerr << program << ": run failed: " << valid_utf8(e.what()) << "\n";
     return 1;
   }
 }

@@ -1,6 +1,7 @@
 #include "hf/cp/codec.hpp"
 #include "hf/cp/frame_pool.hpp"
 #include "hf/cp/protocol_error.hpp"
+#include "hf/utf8.hpp"
 #include <limits>
 
 // Arrays travel as the host's bytes; the protocol is little-endian.
@@ -42,6 +43,8 @@ std::string encode_meta(const std::map<std::string, std::string>& meta) {
   for (const auto& [key, value] : meta) {
     if (!valid_key(key))
       throw std::invalid_argument("metadata key '" + key + "' is not [a-z0-9_.]+");
+    if (invalid_utf8_at(value) != std::string::npos)
+      throw std::invalid_argument("metadata value of '" + key + "' is not UTF-8");
     out += key;
     out += '=';
     for (char c : value) {
@@ -86,6 +89,9 @@ std::map<std::string, std::string> decode_meta(const std::string& text) {
       else
         throw ProtocolError(where + ": unknown escape '\\" + std::string(1, e) + "'");
     }
+    if (const std::size_t bad = invalid_utf8_at(value); bad != std::string::npos)
+      throw ProtocolError(where + ": the value of '" + key + "' is not UTF-8 (byte " +
+                          std::to_string(bad + 1) + ")");
     if (!meta.emplace(key, value).second)
       throw ProtocolError(where + ": key '" + key + "' repeated");
   }

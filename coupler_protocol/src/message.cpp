@@ -1,6 +1,7 @@
 #include "hf/cp/message.hpp"
 #include "hf/cp/frame_pool.hpp"
 #include "hf/cp/protocol_error.hpp"
+#include "hf/utf8.hpp"
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -172,7 +173,8 @@ Message make_message(MessageType type, bool reply, std::uint64_t window) {
 
 Message make_error(const std::string& reason) {
   Message m = make_message(MessageType::Error);
-  m.set("reason", reason);
+  // A reason may quote the case or a peer's text, whatever its bytes; metadata is UTF-8.
+  m.set("reason", valid_utf8(reason));
   return m;
 }
 

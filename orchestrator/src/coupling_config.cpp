@@ -1,6 +1,8 @@
 #include "coupling_config.hpp"
 #include "hf/endpoint_syntax.hpp"
+#include "hf/errors.hpp"
 #include "hf/output_schema.hpp"
+#include "hf/utf8.hpp"
 #include <sstream>
 
 namespace hf::orch {
@@ -79,6 +81,12 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   if (cfg.dem_command.empty()) cfg.dem_command = {program_dir + "/dem_solver"};
   if (cfg.lbm_command.empty()) cfg.lbm_command = {program_dir + "/lbm_solver"};
   cfg.run_dir = run_folder(c);
+  // CONFIG carries both paths to the solvers as metadata, which is UTF-8 (PROTOCOL.md section 5).
+  for (const std::string& path : {c.name(), cfg.run_dir})
+    if (invalid_utf8_at(path) != std::string::npos)
+      throw UsageError(valid_utf8(path) +
+                       ": the solvers are sent this path, and the protocol takes UTF-8 text "
+                       "only; rename it (each byte that is not UTF-8 shows as U+FFFD)");
   cfg.output_interval = o.real("interval");
   return cfg;
 }

@@ -1,6 +1,7 @@
 #include "run_summary.hpp"
 #include "hf/errors.hpp"
 #include "hf/replace_file.hpp"
+#include "hf/utf8.hpp"
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,7 +56,7 @@ double number_or_nan(const std::map<std::string, std::string>& m, const std::str
 std::string json_string(const std::string& s) {
   std::ostringstream o;
   o << '"';
-  for (char c : s) {
+  for (char c : valid_utf8(s)) { // JSON text is UTF-8
     if (c == '"' || c == '\\')
       o << '\\' << c;
     else if (c == '\n')

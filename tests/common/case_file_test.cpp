@@ -187,3 +187,15 @@ TEST(CaseFile, NestingTooDeepForTheParserRefused) {
   EXPECT_EQ(error_of("[lbm]\nnx = 64\n", {"lbm.tau=0.9\n[dem]\nx = 1"}),
             "--set lbm.tau=0.9\n[dem]\nx = 1: a --set must be on one line");
 }
+
+// TOML is UTF-8, and the case text crosses the protocol as UTF-8 metadata.
+TEST(CaseFile, TextThatIsNotUtf8IsRefusedWithItsPlace) {
+  EXPECT_EQ(error_of("[lbm]\ntau = 0.8\n# caf\xe9\n"),
+            "case.toml:3: byte 0xe9 at column 6 is not UTF-8; a case file is UTF-8 text "
+            "(convert it, e.g. with iconv)");
+  EXPECT_EQ(error_of("[lbm]\nnx = 5\n", {"lbm.collision=\"b\xffgk\""}),
+            "--set lbm.collision=\"b\xEF\xBF\xBDgk\": not UTF-8 text (each byte that is not "
+            "shows as U+FFFD)");
+  // Well-formed text in any script passes.
+  EXPECT_EQ(error_of("[lbm]\nnx = 5\n# \xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80\n"), "");
+}

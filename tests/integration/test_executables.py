@@ -658,6 +658,22 @@ class CoupledKeys(unittest.TestCase):
                  "--set", "coupling.step_deadline=1e6"])
         self.assertEqual(p.returncode, 0, p.stderr)
 
+    def test_a_case_whose_path_is_not_utf8_is_refused_before_the_solvers_start(self):
+        # CONFIG carries the path as metadata, which is UTF-8 (PROTOCOL.md section 5): it failed
+        # to encode, exit code 1, once both solvers had started.
+        with tempfile.TemporaryDirectory() as d:
+            folder = os.path.join(os.fsencode(d), b"caf\xe9")
+            os.mkdir(folder)
+            path = os.path.join(folder, b"case.toml")
+            with open(path, "wb") as f:
+                f.write(read(case("settling_disc", "case.toml")).encode())
+            p = subprocess.run([os.fsencode(exe("orchestrator")), path, b"--check"],
+                               capture_output=True, timeout=120)
+            err = p.stderr.decode("utf-8")  # the message is UTF-8 too
+            self.assertEqual(p.returncode, 2, err)
+            self.assertIn("caf\ufffd/case.toml: the solvers are sent this path", err)
+            self.assertNotIn("lbm is ", err)  # refused before the handshake
+
     def test_an_end_time_past_any_window_count_is_refused_with_its_place(self):
         # It was refused naming no file, line or --set.
         with tempfile.TemporaryDirectory() as d:

@@ -233,6 +233,21 @@ TEST(Refused, MalformedMetadata) {
   EXPECT_EQ(decode_meta("a=1\\nb\\\\\nc=").at("a"), "1\nb\\");
 }
 
+// PROTOCOL.md section 5: metadata values are UTF-8; an ERROR's reason may quote any bytes.
+TEST(Refused, MetadataThatIsNotUtf8) {
+  try {
+    decode_meta("role=lbm\nname=caf\xe9\n");
+    ADD_FAILURE() << "not refused";
+  } catch (const ProtocolError& e) {
+    EXPECT_STREQ(e.what(), "metadata line 2: the value of 'name' is not UTF-8 (byte 4)");
+  }
+  Message m = make_message(MessageType::Hello);
+  m.set("name", std::string("caf\xe9"));
+  EXPECT_THROW(encode(m), std::invalid_argument);
+  auto frames = encode(make_error("case c.toml:3: caf\xe9 \xC3\xA9"));
+  EXPECT_EQ(decode(frames, "test").text("reason"), "case c.toml:3: caf\xEF\xBF\xBD \xC3\xA9");
+}
+
 TEST(Metadata, EveryFiniteDoubleSurvivesTheText) {
   Message m = make_message(MessageType::Result);
   for (double v :

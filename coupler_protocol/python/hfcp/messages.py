@@ -127,7 +127,12 @@ def encode_meta(meta):
 
 def decode_meta(data):
     meta = {}
-    text = data.decode("utf-8")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise ProtocolError("metadata line %d is not UTF-8 (byte %d of the frame)" % (
+            line, e.start + 1)) from None
     lines = text.split("\n")
     if lines[-1] == "":
         lines.pop()

@@ -103,6 +103,15 @@ class Refused(unittest.TestCase):
         with self.assertRaisesRegex(hfcp.ProtocolError, "oversized"):
             hfcp.decode(f, "x", max_frame_bytes=64)
 
+    def test_metadata_that_is_not_utf8(self):
+        # PROTOCOL.md section 5: metadata is UTF-8 text.
+        f = self.frames()
+        f[2] = b"role=lbm\nname=caf\xe9\n"
+        header = bytearray(f[0])
+        struct.pack_into("<Q", header, 40, len(f[2]))
+        f[0] = bytes(header)
+        self.assertIn("metadata line 2 is not UTF-8 (byte 18 of the frame)", error_of(f))
+
     def test_missing_array_named(self):
         with self.assertRaisesRegex(hfcp.ProtocolError, "'force' is missing"):
             hfcp.Message(hfcp.RESULT).array("force", np.float64, 2)
