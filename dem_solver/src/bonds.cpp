@@ -63,21 +63,28 @@ namespace {
 // The rotation of the bond line since set-up, from the rest and current directions:
 // phi = 2 atan(t) with t = sin / (1 + cos). Intact bonds turn little, and for |t| < 0.1
 // (|phi| < 0.2) the series to t^13 is exact to round-off (next term t^15 / 15 < 1e-16); larger
-// rotations (a turning fragment) take atan2.
-inline double line_rotation(const Bond& b, double nx, double ny) {
+// rotations (a turning fragment) take atan2. The directions give phi only up to whole turns,
+// while the discs' rotations ti, tj count them: of phi's values 2 pi apart, the line turns
+// with its discs by the one nearest their mean rotation. Taken as it came, phi jumped by 2 pi
+// when a bonded pair spun past half a turn, and the jump in the shear term broke the bond or
+// blew the pair apart with no load on it.
+inline double line_rotation(const Bond& b, double nx, double ny, double ti, double tj) {
   const double s = b.n0x * ny - b.n0y * nx, c = b.n0x * nx + b.n0y * ny;
-  if (c > 0.0) {
-    const double t = s / (1.0 + c);
-    if (std::abs(t) < 0.1) {
-      const double t2 = t * t;
-      const double series =
-          1.0 + t2 * (-1.0 / 3 +
-                      t2 * (1.0 / 5 +
-                            t2 * (-1.0 / 7 + t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 * (1.0 / 13))))));
-      return 2.0 * t * series;
-    }
+  const double t = c > 0.0 ? s / (1.0 + c) : 1.0;
+  double phi;
+  if (std::abs(t) < 0.1) {
+    const double t2 = t * t;
+    const double series =
+        1.0 + t2 * (-1.0 / 3 +
+                    t2 * (1.0 / 5 +
+                          t2 * (-1.0 / 7 + t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 * (1.0 / 13))))));
+    phi = 2.0 * t * series;
+  } else {
+    phi = std::atan2(s, c);
   }
-  return std::atan2(s, c);
+  constexpr double turn = 2.0 * 3.14159265358979323846;
+  const double turns = (0.5 * (ti + tj) - phi) / turn;
+  return std::abs(turns) < 0.5 ? phi : phi + turn * std::round(turns);
 }
 
 } // namespace
@@ -85,8 +92,8 @@ inline double line_rotation(const Bond& b, double nx, double ny) {
 BondState bond_state(const Bond& b, const Particles& p) {
   const double dx = p.x[b.j] - p.x[b.i], dy = p.y[b.j] - p.y[b.i];
   const double d = std::sqrt(dx * dx + dy * dy);
-  const double phi = line_rotation(b, dx / d, dy / d);
   const double ti = p.theta[b.i] - b.theta0_i, tj = p.theta[b.j] - b.theta0_j;
+  const double phi = line_rotation(b, dx / d, dy / d, ti, tj);
   const double us = -(p.r[b.i] * (ti - phi) + p.r[b.j] * (tj - phi));
   BondState s;
   s.fn = b.kn * (b.d0 - d);
@@ -118,8 +125,8 @@ double add_bond_forces(std::vector<Bond>& bonds, Particles& p, double time,
     const double d = std::sqrt(dx * dx + dy * dy);
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d;
-    const double phi = line_rotation(b, nx, ny);
     const double ti = th[i] - b.theta0_i, tj = th[j] - b.theta0_j;
+    const double phi = line_rotation(b, nx, ny, ti, tj);
     // Potential U = kn (d - d0)^2 / 2 + ks us^2 / 2 + kb (tj - ti)^2 / 2, with us the relative
     // tangential displacement of the contact points; forces and torques are -grad U.
     const double us = -(r[i] * (ti - phi) + r[j] * (tj - phi));

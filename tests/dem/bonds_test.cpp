@@ -191,5 +191,39 @@ TEST(BondBreakage, BrokenPairTurnsIntoContact) {
   EXPECT_GT(sys.particles().fx[1], 0.0); // pushed away from disc 0
 }
 
+// A free bonded pair spinning as a rigid body carries no shear, at any angle: the line's rotation
+// counts whole turns with its discs. Before, it jumped by 2 pi at half a turn, and the pair broke
+// in shear there (at any spin rate) or, unbreakable, blew apart. Reference: an undamped system
+// whose forces derive from one potential keeps its energy (REFERENCES.md, Energy); 1e-6 relative
+// over three turns in steps of 1e-3 (measured: 4e-8).
+TEST(BondRotation, ARigidlySpinningPairKeepsItsBondAndItsEnergy) {
+  Particles p;
+  p.add(0.0, 0.0, 1.0, 1.0);
+  p.add(1.7, 0.0, 0.7, 1.0);
+  const double omega = 0.5;
+  const double xc = p.m[1] * 1.7 / (p.m[0] + p.m[1]); // the centre of mass, on the x axis
+  for (int k = 0; k < 2; ++k) {
+    p.vy[k] = omega * (p.x[k] - xc); // omega x (x - x_c)
+    p.omega[k] = omega;
+  }
+  System sys = bonded_pair(std::move(p), 5.0, 5.0);
+  const double e0 = sys.energy().total();
+  double largest_shear = 0.0;
+  const double three_turns = 3.0 * 2.0 * 3.14159265358979323846 / omega;
+  while (sys.time() < three_turns && !sys.bonds().empty()) {
+    sys.step();
+    if (!sys.bonds().empty())
+      largest_shear =
+          std::max(largest_shear, bond_state(sys.bonds()[0], sys.particles()).shear_stress);
+  }
+  std::printf("three turns: %zu bonds, largest shear stress %.3e, energy %.9e of %.9e\n",
+              sys.bonds().size(), largest_shear, sys.energy().total(), e0);
+  ASSERT_EQ(sys.bonds().size(), 1u);
+  // The spin stretches the bond a little, which slows the line's turn against the discs' own:
+  // 0.0128 as measured, 0.26 % of the strength, against the 2 pi jump's break.
+  EXPECT_LT(largest_shear, 0.05);
+  EXPECT_NEAR(sys.energy().total() / e0, 1.0, 1e-6);
+}
+
 } // namespace
 } // namespace hf::dem
