@@ -191,7 +191,9 @@ Schema dem_schema() {
                   "solid density rho_s (mass pi r^2 rho_s per unit thickness)")
           .above(0),
       Param::real("end_time", "time", "simulated time of a standalone run").def("0.0").at_least(0),
-      Param::real("time_step", "time", "step; 0 takes safety_factor times the critical step")
+      Param::real("time_step", "time",
+                  "step; 0 takes safety_factor times the critical step; coupled, the largest step "
+                  "the window is cut into")
           .def("0.0")
           .at_least(0),
       Param::real("safety_factor", "1", "largest step as a fraction of the critical one")

@@ -105,7 +105,11 @@ void DemParticipant::configure(const cp::CaseText& text, cp::Message& reply) {
   case_ = read_dem_case(c);
   print_derived(case_, std::cout);
   System& sys = *case_.system;
-  reply.set("dt_stable", sys.params().safety_factor * sys.critical_time_step());
+  // The case's own step, if it sets one (at most the stable step: set_time_step saw to it), is the
+  // largest the orchestrator may impose; it used to take the stable step over it.
+  reply.set("dt_stable", sys.params().time_step > 0.0
+                             ? sys.time_step()
+                             : sys.params().safety_factor * sys.critical_time_step());
   reply.set("derived.particles", std::int64_t(sys.particles().size()));
   reply.set("derived.bonds", std::int64_t(case_.bonds_made));
   reply.set("derived.critical_step", sys.critical_time_step());

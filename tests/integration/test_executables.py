@@ -658,6 +658,17 @@ class CoupledKeys(unittest.TestCase):
                  "--set", "coupling.step_deadline=1e6"])
         self.assertEqual(p.returncode, 0, p.stderr)
 
+    def test_the_cases_dem_step_bounds_the_step_a_coupled_run_imposes(self):
+        # The DEM offered its stable step, 0.0045, and the run took one step of 0.004 a window,
+        # 40 times the case's own.
+        p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
+                 "--set", "dem.time_step=1e-4"])
+        self.assertEqual(p.returncode, 0, p.stderr)
+        m = re.search(r"= (\d+) DEM steps of ([0-9.e+-]+) ", p.stdout)
+        self.assertIsNotNone(m, p.stdout)
+        self.assertLessEqual(float(m.group(2)), 1e-4)
+        self.assertGreater(float(m.group(2)), 0.97e-4)  # the window cut as finely as it needs
+
     def test_a_case_whose_path_is_not_utf8_is_refused_before_the_solvers_start(self):
         # CONFIG carries the path as metadata, which is UTF-8 (PROTOCOL.md section 5): it failed
         # to encode, exit code 1, once both solvers had started.
