@@ -282,6 +282,8 @@ def metrics(folder, info):
             # done from outside, from the first row of the series to the last.
             held = e - e[0]
             gone = (s["dissipated"] - s["dissipated"][0]) + (s["released"] - s["released"][0])
+            if "formed" in s:  # what contacts held as they took over broken bonds
+                gone -= s["formed"] - s["formed"][0]
             work = s["external_work"] - s["external_work"][0]
             scale = max(abs(e[0]) + abs(work[-1]), finite_max(np.abs(e)), 1e-300)
             m["energy_error"] = float((held[-1] + gone[-1] - work[-1]) / scale)

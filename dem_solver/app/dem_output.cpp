@@ -34,7 +34,7 @@ void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
   if (last_series_step_ < 0) {
     // The header waits for the first row: only then are the walls and grips known.
     series_->add("time,step,kinetic,rotational,bond,contact,dissipated,released,"
-                 "external_work,broken_bonds");
+                 "formed,external_work,broken_bonds");
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       series_->add(",wall%zu_shift_x,wall%zu_shift_y,wall%zu_stress", w, w, w);
     for (std::size_t g = 0; g < grips.size(); ++g) series_->add(",grip%zu_fx,grip%zu_fy", g, g);
@@ -47,9 +47,9 @@ void DemOutput::series(System& sys, const std::vector<Grip>& grips) {
     throw RunError("dem: unstable: the energy overflowed at step " +
                    std::to_string(sys.step_count()) + " (t = " + std::to_string(sys.time()) +
                    "); lower the time step (dem.safety_factor) or check the stiffnesses");
-  series_->add("%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%lld", sys.time(),
+  series_->add("%.10g,%lld,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%lld", sys.time(),
                static_cast<long long>(sys.step_count()), e.kinetic, e.rotational, e.bond, e.contact,
-               e.dissipated, e.released, e.external_work,
+               e.dissipated, e.released, e.formed, e.external_work,
                static_cast<long long>(sys.broken_bonds()));
   for (const Wall& w : sys.walls())
     series_->add(",%.10g,%.10g,%.10g", w.shift_x, w.shift_y, w.normal_stress);

@@ -41,7 +41,7 @@ System::System(SystemState s)
       y_ref_(std::move(s.y_ref)), wall_ref_x_(std::move(s.wall_ref_x)),
       wall_ref_y_(std::move(s.wall_ref_y)), skin_(s.skin), dt_(s.dt), time_base_(s.time_base),
       step_(s.step), step_base_(s.step_base), dissipated_(s.dissipated), released_(s.released),
-      external_work_(s.external_work) {
+      formed_(s.formed), external_work_(s.external_work) {
   law_.validate();
   params_.validate();
   const std::size_t n = p_.size();
@@ -85,6 +85,7 @@ SystemState System::state() const {
   s.step_base = step_base_;
   s.dissipated = dissipated_;
   s.released = released_;
+  s.formed = formed_;
   s.external_work = external_work_;
   s.forces_ready = !dirty_;
   return s;
@@ -216,11 +217,14 @@ void System::compute_forces(double dt_increment) {
   if (!bonds_.empty()) released_ += add_bond_forces(bonds_, p_, time(), events_);
   dissipated_ += add_contact_forces(pairs_, p_, law_.friction, dt_increment);
   // A broken pair becomes an ordinary contact from the next step on: it joins the contact list at
-  // its end, which the next rebuild sorts back.
-  for (std::size_t e = before; e < events_.size(); ++e) {
-    const std::uint32_t i = std::min(events_[e].i, events_[e].j);
-    const std::uint32_t j = std::max(events_[e].i, events_[e].j);
-    pairs_.push_back(make_contact_pair(law_, p_, i, j));
+  // its end, which the next rebuild sorts back. What it holds as it forms is booked in `formed`.
+  if (events_.size() > before) {
+    std::vector<ContactPair> formed;
+    for (std::size_t e = before; e < events_.size(); ++e)
+      formed.push_back(make_contact_pair(law_, p_, std::min(events_[e].i, events_[e].j),
+                                         std::max(events_[e].i, events_[e].j)));
+    formed_ += contact_energy(formed, p_);
+    pairs_.insert(pairs_.end(), formed.begin(), formed.end());
     pairs_sorted_ = false;
   }
   for (std::size_t w = 0; w < walls_.size(); ++w) {
@@ -294,6 +298,7 @@ EnergyBudget System::energy() const {
     e.contact += wall_contact_energy(walls_[w], wall_contacts_[w], p_);
   e.dissipated = dissipated_;
   e.released = released_;
+  e.formed = formed_;
   e.external_work = external_work_;
   return e;
 }

@@ -191,6 +191,58 @@ TEST(BondBreakage, BrokenPairTurnsIntoContact) {
   EXPECT_GT(sys.particles().fx[1], 0.0); // pushed away from disc 0
 }
 
+// A bond that breaks while its discs overlap releases all it held (REFERENCES.md, Energy: that
+// is the event's energy), and the contact that takes over holds kn delta^2 / 2 anew: the budget
+// books that in `formed`, so balance() does not jump at the break by the contact's energy, as it
+// did (24 % of the event's energy here, up to half of what the breaks of a compressed specimen
+// released). What is left is the integrator's: the break step's second half-kick has no force
+// from the pair (the contact acts from the next step), an error of first order in the step.
+struct CompressedBreak {
+  double energy, normal_force, formed, jump; // jump: the balance's change over the break step
+};
+
+CompressedBreak break_in_compression(double dt) {
+  Particles p;
+  p.add(0.0, 0.0, 1.0, 1.0);
+  p.add(2.0, 0.0, 1.0, 1.0);
+  p.fixed[0] = p.fixed[1] = kFixAll;
+  p.vx[1] = -0.2; // presses the pair
+  p.vy[1] = 0.5;  // and shears the bond
+  ContactLaw law;
+  law.kn = 1.0e4;
+  BondParams bp;
+  bp.modulus = 1.0e4;
+  bp.tensile_strength = 1e3;
+  bp.shear_strength = 1.0;
+  SimulationParams prm;
+  prm.time_step = dt;
+  System sys(std::move(p), law, prm);
+  sys.bond_close_pairs(bp, 1e-6);
+  double before = sys.energy().balance();
+  while (sys.step_count() < 1000000) {
+    sys.step();
+    if (sys.bonds().empty()) break;
+    before = sys.energy().balance();
+  }
+  EXPECT_TRUE(sys.bonds().empty());
+  const FractureEvent& e = sys.fracture_events().at(0);
+  const EnergyBudget after = sys.energy();
+  return {e.energy, e.normal_force, after.formed, after.balance() - before};
+}
+
+TEST(BondBreakage, ABondBrokenInCompressionKeepsTheBalance) {
+  const CompressedBreak coarse = break_in_compression(1e-4), fine = break_in_compression(2.5e-5);
+  for (const CompressedBreak& b : {coarse, fine})
+    std::printf("break: energy %.6e, axial force %.4f, formed %.6e, balance change %.3e\n",
+                b.energy, b.normal_force, b.formed, b.jump);
+  ASSERT_GT(fine.normal_force, 0.0); // compressed
+  EXPECT_GT(fine.formed, 0.1 * fine.energy);
+  // First order: a quarter of the step, about a quarter of the change (measured 6.6e-5 and
+  // 1.65e-5, 3 % of the event's energy at the finer step).
+  EXPECT_LT(std::abs(fine.jump), std::abs(coarse.jump) / 3.0);
+  EXPECT_LT(std::abs(fine.jump), 0.05 * fine.energy);
+}
+
 // A free bonded pair spinning as a rigid body carries no shear, at any angle: the line's rotation
 // counts whole turns with its discs. Before, it jumped by 2 pi at half a turn, and the pair broke
 // in shear there (at any spin rate) or, unbreakable, blew apart. Reference: an undamped system

@@ -12,10 +12,13 @@ struct EnergyBudget {
   double contact = 0.0;       // stored in contact springs, walls included
   double dissipated = 0.0;    // dashpots, sliding friction and local damping, since start
   double released = 0.0;      // stored energy of the bonds that broke, since start
+  // Stored by the contacts that took over broken bonds, as they formed: a bond that breaks while
+  // its discs overlap releases all it held, and the contact then holds kn delta^2 / 2 anew.
+  double formed = 0.0;
   double external_work = 0.0; // work of fluid forces, moving walls and prescribed motion
 
   double total() const { return kinetic + rotational + bond + contact; }
-  double balance() const { return total() + dissipated + released - external_work; }
+  double balance() const { return total() + dissipated + released - formed - external_work; }
 };
 
 struct EnergySample {

@@ -37,7 +37,7 @@ struct SystemState {
   std::vector<double> x_ref, y_ref, wall_ref_x, wall_ref_y; // positions at the last list build
   double skin = 0.0, dt = 0.0, time_base = 0.0;
   std::int64_t step = 0, step_base = 0;
-  double dissipated = 0.0, released = 0.0, external_work = 0.0;
+  double dissipated = 0.0, released = 0.0, formed = 0.0, external_work = 0.0;
   bool forces_ready = false; // lists and forces are those of the present state
 };
 
@@ -114,7 +114,7 @@ private:
   std::size_t rebuilds_ = 0;
   bool dirty_ = true;
   bool pairs_sorted_ = true; // contact list in key order (broken bonds are appended)
-  double dissipated_ = 0.0, released_ = 0.0, external_work_ = 0.0;
+  double dissipated_ = 0.0, released_ = 0.0, formed_ = 0.0, external_work_ = 0.0;
 };
 
 } // namespace hf::dem
