@@ -201,7 +201,7 @@ Schema dem_schema() {
           .above(0)
           .at_most(1),
       Param::real("local_damping", "1",
-                  "local non-viscous damping alpha (Cundall) for quasi-static loading")
+                  "local non-viscous damping alpha (Cundall) for quasi-static loading; brakes any loaded disc's own velocity, a moving fragment's too")
           .def("0.0")
           .at_least(0)
           .below(1),

@@ -1,6 +1,10 @@
 // Velocity Verlet for discs with optional local non-viscous damping (Cundall 1987): each force
-// component is reduced by alpha |F| against the velocity, which damps quasi-static loading without
-// slowing free motion.
+// component is reduced by alpha |F| against the velocity. A disc that feels no force is not
+// slowed, but the damping acts on each disc's own velocity, not on its motion relative to its
+// neighbours: a fragment that moves or spins while its bonds carry forces (a vibration, the
+// centripetal load of a spin, the fluid's push) is braked as a whole. Meant for quasi-static
+// loading; a run whose fragments' flight matters needs alpha = 0 (the energy budget counts
+// what it takes in `dissipated`).
 #pragma once
 #include "hf/dem/particles.hpp"
 
