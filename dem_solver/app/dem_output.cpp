@@ -131,11 +131,13 @@ std::string DemOutput::write(const System& sys, std::int64_t index, double t,
                                              {"v", ref + "/v", 3},
                                              {"displacement", ref + "/displacement", 3},
                                              {"fluid_force", ref + "/fluid_force", 3}});
-  const std::string bond_grid =
-      polyline_grid("bonds", n, bonds.size(), ref + "/x", ref + "/bonds",
-                    {{"bond_stress", ref + "/bond_stress", 1, "Float", 8, true}});
-  const std::string grid =
-      spatial_collection(std::string("dem_") + name, {particles, bond_grid}, t);
+  // No bonds, no bonds grid: ParaView's XDMF reader (the legacy one) fails on a topology of no
+  // elements, at every step, and then shows no particles either.
+  std::vector<std::string> grids = {particles};
+  if (!bonds.empty())
+    grids.push_back(polyline_grid("bonds", n, bonds.size(), ref + "/x", ref + "/bonds",
+                                  {{"bond_stress", ref + "/bond_stress", 1, "Float", 8, true}}));
+  const std::string grid = spatial_collection(std::string("dem_") + name, grids, t);
   steps_.push_back(grid);
   write_xdmf(dir_ + "/dem.xmf", "dem", steps_);
   return grid;

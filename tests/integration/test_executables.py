@@ -439,6 +439,18 @@ class DemSolver(unittest.TestCase):
             self.assertTrue(root.findall(".//Topology[@TopologyType='Polyvertex']"))
             self.assertTrue(root.findall(".//Topology[@TopologyType='Polyline']"))
 
+    def test_a_rock_with_no_bonds_has_no_empty_grid(self):
+        # ParaView 5.11's XDMF reader failed on the bonds grid of no elements at every step
+        # ("Error in Update() of Topology") and loaded no particles with it.
+        with tempfile.TemporaryDirectory() as d:
+            p = run([exe("dem_solver"), case("two_discs", "case.toml"), "--set", "output.folder=" + d])
+            self.assertEqual(p.returncode, 0, p.stderr)
+            root = ET.parse(os.path.join(d, "dem.xmf")).getroot()
+            self.assertEqual(len(root.findall(".//Topology[@TopologyType='Polyvertex']")), 5)
+            self.assertFalse(root.findall(".//Topology[@TopologyType='Polyline']"))
+            for item in root.iter("DataItem"):
+                self.assertNotIn("0", item.get("Dimensions").split(), item.text)
+
 
 class Checks(unittest.TestCase):
     def test_a_check_writes_nothing(self):
