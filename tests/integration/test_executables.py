@@ -755,6 +755,27 @@ class StandaloneStops(unittest.TestCase):
                              ["--set", "dem.end_time=100000", "--set", "output.interval=50000"],
                              "dem.h5", "particles", "dem_series.csv", sig)
 
+    def test_a_reader_that_goes_away_ends_a_standalone_run_with_exit_0(self):
+        # `lbm_solver ... | head -3`: the run wrote its final output, then its last line, flushed
+        # at exit once SIGPIPE had its default back, killed it (exit 141).
+        for program, case_path, sets, h5_name, group in (
+                ("lbm_solver", case("taylor_green", "case.toml"),
+                 ["--set", "lbm.nx=256", "--set", "lbm.ny=256", "--set", "lbm.dx=0.00390625",
+                  "--set", "lbm.end_time=1000", "--set", "output.interval=100"], "lbm.h5", "fields"),
+                ("dem_solver", case("triangular_tension", "case.toml"),
+                 ["--set", "dem.end_time=100000", "--set", "output.interval=50000"], "dem.h5",
+                 "particles")):
+            with self.subTest(program), tempfile.TemporaryDirectory() as d:
+                proc = subprocess.Popen([exe(program), case_path, "--set", "output.folder=" + d] + sets,
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                for _ in range(3):
+                    proc.stdout.readline()
+                proc.stdout.close()
+                err = proc.stderr.read()
+                self.assertEqual(proc.wait(timeout=60), 0, err)
+                with h5py.File(os.path.join(d, h5_name), "r") as f:
+                    self.assertGreaterEqual(len(f[group]), 2)  # the first output and the final one
+
     def test_a_second_interrupt_stops_a_long_step_at_once(self):
         # The first waits for the steps at hand (here far too many); the second must not.
         with tempfile.TemporaryDirectory() as d:
