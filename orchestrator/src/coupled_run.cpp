@@ -564,8 +564,9 @@ void CoupledRun::run_windows() {
     const bool due = std::floor(window_time(k + 1) / interval + 1e-9) >
                      std::floor(window_time(k) / interval + 1e-9);
     if (InterruptGuard::interrupted()) {
-      print_lines(std::cout, "orchestrator: interrupted after window " + std::to_string(k) +
-                                 "; writing a final output");
+      // Counted as series.csv and run.json count them (k is the window's 0-based index).
+      print_lines(std::cout, "orchestrator: interrupted after " + std::to_string(k + 1) + " of " +
+                                 std::to_string(sub_.windows) + " windows; writing a final output");
       output(k + 1);
       status_ = "interrupted";
       return;

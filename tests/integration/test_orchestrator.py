@@ -339,8 +339,9 @@ class Faults(unittest.TestCase):
                 proc.send_signal(sig)
                 out, err = proc.communicate(timeout=20)
                 self.assertEqual(proc.returncode, 0, (sig, err))
-                self.assertIn("interrupted after window", out)
                 summary = load(d, "run", "run.json")
+                # The windows done, as run.json counts them (it printed the 0-based index).
+                self.assertIn("interrupted after %d of " % summary["windows_done"], out)
                 self.assertEqual(summary["status"], "interrupted")
                 self.assertLess(summary["windows_done"], 50)
                 self.assertEqual(load(d, "dem.json")["reason"], "interrupted")
