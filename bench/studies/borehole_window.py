@@ -18,6 +18,7 @@ window the pair oscillates with a growing amplitude. What each run is judged by:
     reference run's: a growing oscillation shows here first;
   - how it ended: done, or the solver's error (the lattice refuses a Mach number past its limit).
 """
+import re
 import sys
 from pathlib import Path
 
@@ -44,6 +45,10 @@ def measures(run_dir, name):
 
 
 def last_error(text):
+    """What stopped a run, short: the lattice's Mach number where it names one."""
+    mach = re.findall(r"Mach = ([0-9.]+) \(limit", text)
+    if mach:
+        return "the lattice's Mach number reached %s" % mach[-1]
     lines = [line for line in text.splitlines() if "unstable" in line or "run failed" in line]
     return lines[-1].strip() if lines else "failed"
 

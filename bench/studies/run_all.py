@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs every run-time-against-error study, one after the other.
 
-    run_all.py BUILD_BIN_DIR OUT_DIR [--only schaefer_turek,settling_disc,borehole,skipping] [--keep-runs]
+    run_all.py BUILD_BIN_DIR OUT_DIR [--only schaefer_turek,settling_disc,borehole,borehole_window,skipping] [--keep-runs]
 
 Each study is its own script (STUDY.py BUILD_BIN_DIR OUT_DIR) and writes OUT_DIR/STUDY.{csv,png,md}.
 They run one at a time, never side by side, so that their wall times do not disturb each other.
@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-STUDIES = ["schaefer_turek", "settling_disc", "borehole", "skipping"]
+STUDIES = ["schaefer_turek", "settling_disc", "borehole", "borehole_window", "skipping"]
 
 
 def main():

@@ -190,7 +190,10 @@ Schema dem_schema() {
       Param::real("density", "mass/area",
                   "solid density rho_s (mass pi r^2 rho_s per unit thickness)")
           .above(0),
-      Param::real("end_time", "time", "simulated time of a standalone run").def("0.0").at_least(0),
+      Param::real("end_time", "time",
+                  "simulated time of a standalone run; it ends with the first step that reaches it")
+          .def("0.0")
+          .at_least(0),
       Param::real("time_step", "time",
                   "step; 0 takes safety_factor times the critical step; coupled, the largest step "
                   "the window is cut into")
@@ -201,7 +204,8 @@ Schema dem_schema() {
           .above(0)
           .at_most(1),
       Param::real("local_damping", "1",
-                  "local non-viscous damping alpha (Cundall) for quasi-static loading; brakes any loaded disc's own velocity, a moving fragment's too")
+                  "local non-viscous damping alpha (Cundall) for quasi-static loading; brakes any "
+                  "loaded disc's own velocity, a moving fragment's too")
           .def("0.0")
           .at_least(0)
           .below(1),

@@ -137,7 +137,10 @@ Schema lbm_schema() {
           .above(0)
           .at_most(0.5),
       Param::text("solid_mask", "HDF5 file:/dataset of (ny, nx) values, nonzero solid").def("\"\""),
-      Param::real("end_time", "time", "simulated time of a standalone run").def("0.0").at_least(0),
+      Param::real("end_time", "time",
+                  "simulated time of a standalone run; it ends with the first step that reaches it")
+          .def("0.0")
+          .at_least(0),
       Param::integer("series_every", "steps between rows of the force and health series")
           .def("100")
           .at_least(1),

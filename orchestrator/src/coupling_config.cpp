@@ -14,8 +14,13 @@ Schema coupling_schema() {
       Param::text("scheme", "serial (staggered) or parallel (concurrent, forces lagged one window)",
                   {"serial", "parallel"})
           .def("\"serial\""),
-      Param::real("end_time", "model time", "simulated time to reach").above(0),
-      Param::integer("lbm_steps_per_window", "LBM steps in one coupling window")
+      Param::real("end_time", "model time",
+                  "simulated time to reach; the run ends with the first window that reaches it")
+          .above(0),
+      Param::integer("lbm_steps_per_window",
+                     "LBM steps in one coupling window; the coupling is explicit, so a long "
+                     "window can go unstable (borehole_small: serial up to 8, parallel 2; "
+                     "bench/studies/README.md, study 5)")
           .def("1")
           .at_least(1),
       Param::real("step_deadline", "s",
