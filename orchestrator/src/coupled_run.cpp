@@ -86,8 +86,8 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-Millis millis(double seconds) {
-  return Millis(std::int64_t(seconds * 1000));
+Millis millis(double seconds) { // rounded up: a deadline never shorter than the case's
+  return Millis(std::int64_t(std::ceil(seconds * 1000)));
 }
 
 class CoupledRun {

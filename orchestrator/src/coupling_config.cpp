@@ -26,11 +26,11 @@ Schema coupling_schema() {
       Param::real("step_deadline", "s",
                   "longest wait for a solver's answer before it counts as hung")
           .def("60.0")
-          .above(0)
-          .at_most(1e6), // kept in milliseconds as an integer
+          .at_least(0.001) // kept in whole milliseconds: below one it counted as none
+          .at_most(1e6),
       Param::real("connect_deadline", "s", "longest wait for both solvers to say HELLO")
           .def("30.0")
-          .above(0)
+          .at_least(0.001)
           .at_most(1e6),
       Param::real("progress_interval", "s", "wall time between progress lines").def("2.0").above(0),
       Param::real("move_tolerance", "lattice spacings",

@@ -656,7 +656,9 @@ class Endpoints(unittest.TestCase):
 class CoupledKeys(unittest.TestCase):
     def test_deadlines_beyond_a_count_of_milliseconds_are_refused(self):
         for key in ("step_deadline", "connect_deadline"):
-            for value, words in (("1e300", "is out of range (0, 1000000]"),
+            # Below a millisecond it was counted as none, and every run failed at once.
+            for value, words in (("1e300", "is out of range [0.001, 1000000]"),
+                                 ("0.0001", "is out of range [0.001, 1000000]"),
                                  ("inf", "must be a finite number")):
                 p = run([exe("orchestrator"), case("settling_disc", "case.toml"), "--check",
                          "--set", "coupling.%s=%s" % (key, value)])
