@@ -548,9 +548,11 @@ void CoupledRun::output(std::int64_t windows_done) {
 void CoupledRun::run_windows() {
   const double interval = cfg_.output_interval > 0 ? cfg_.output_interval : cfg_.end_time / 10;
   series_ = std::make_unique<SeriesFile>(cfg_.run_dir + "/series.csv");
+  // The loop's time includes the first output, which the output row counts (its share of a
+  // short run came to over 100 %).
+  const auto t0 = Clock::now();
   output(0);
   Progress progress(cfg_.progress_interval_s, sub_.windows);
-  const auto t0 = Clock::now();
   for (std::int64_t k = 0; k < sub_.windows; ++k) {
     window_ = k;
     if (cfg_.scheme == Scheme::Serial)

@@ -2,7 +2,7 @@
 is told to take, and misbehaves on request.
 
     scripted_solver.py --role dem|lbm [--dt DT] [--particles N] [--counts FILE]
-                       [--fail-at WINDOW --mode crash|hang|error|major] [--major M] [--sleep S]
+                       [--fail-at WINDOW --mode crash|hang|error|major] [--major M] [--sleep S] [--output-sleep S]
                        [--steps-off N] [--window-off N] [--silent]
                        --connect ENDPOINT
 """
@@ -87,6 +87,7 @@ class Scripted(hfcp.Participant):
         return result
 
     def output(self, window, t, index):
+        time.sleep(self.args.output_sleep)
         return '<Grid Name="scripted"><oops></Grid>' if self.args.broken_xdmf else ""
 
     def finish(self, reason):
@@ -112,6 +113,7 @@ def main():
     ap.add_argument("--major", type=int, default=hfcp.MAJOR)
     ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
     ap.add_argument("--burn", type=float, default=0.0, help="seconds of busy CPU per window")
+    ap.add_argument("--output-sleep", type=float, default=0.0, help="seconds before answering OUTPUT")
     ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
     ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--silent", action="store_true", help="never say HELLO")

@@ -108,6 +108,18 @@ class StaleSockets(unittest.TestCase):
                     os.remove(path)
 
 
+class Timings(unittest.TestCase):
+    def test_the_output_row_is_part_of_the_window_loop(self):
+        # The first output ran before the loop's clock started but counted in the output row, so
+        # a short run showed output at over 100 % of the loop.
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, dem="--output-sleep 0.3"))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            t = load(d, "run", "run.json")["timings_s"]
+            self.assertGreater(t["output"], 0.3)
+            self.assertLessEqual(t["output"], t["window_loop"])
+
+
 class Schemes(unittest.TestCase):
     def test_parallel_finishes_faster_than_serial_for_a_balanced_case(self):
         walls = {}
