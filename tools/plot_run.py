@@ -30,8 +30,9 @@ def pick(keys, n):
     return [keys[int(round(i))] for i in np.linspace(0, len(keys) - 1, n)]
 
 
-def discs(ax, x, r, values=None, cmap="coolwarm", vmin=None, vmax=None, color="0.8"):
-    """Discs at their true size (data units)."""
+def discs(ax, x, r, extent, values=None, cmap="coolwarm", vmin=None, vmax=None, color="0.8"):
+    """Discs at their true size (data units), framed by `extent` (the lattice's box, x0, x1, y0,
+    y1) and the discs themselves: framed by the discs alone, one settling disc filled the frame."""
     d = 2 * r
     coll = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=x,
                              offset_transform=ax.transData, linewidths=0)
@@ -42,20 +43,21 @@ def discs(ax, x, r, values=None, cmap="coolwarm", vmin=None, vmax=None, color="0
         coll.set_cmap(cmap)
         coll.set_clim(vmin, vmax)
     ax.add_collection(coll)
-    ax.set_xlim(x[:, 0].min() - r.max(), x[:, 0].max() + r.max())
-    ax.set_ylim(x[:, 1].min() - r.max(), x[:, 1].max() + r.max())
+    ax.set_xlim(min(extent[0], x[:, 0].min() - r.max()), max(extent[1], x[:, 0].max() + r.max()))
+    ax.set_ylim(min(extent[2], x[:, 1].min() - r.max()), max(extent[3], x[:, 1].max() + r.max()))
     ax.set_aspect("equal")
     return coll
 
 
-def fig_displacement(dem, out, n):
+def fig_displacement(dem, out, n, extent):
     groups = pick(dem["particles"].keys(), n)
     last = dem["particles"][groups[-1]]
     lim = np.abs(last["displacement"][:, 0]).max() or 1.0
     fig, axes = plt.subplots(1, len(groups), figsize=(4 * len(groups), 4.2), squeeze=False)
     for ax, g in zip(axes[0], groups):
         grp = dem["particles"][g]
-        coll = discs(ax, grp["x"][...], grp["r"][...], grp["displacement"][:, 0], vmin=-lim, vmax=lim)
+        coll = discs(ax, grp["x"][...], grp["r"][...], extent, grp["displacement"][:, 0], vmin=-lim,
+                     vmax=lim)
         ax.set_title("t = %.4g, %d broken" % (grp.attrs["time"], grp.attrs["broken_bonds"]))
         ax.set_xticks([])
         ax.set_yticks([])
@@ -64,11 +66,11 @@ def fig_displacement(dem, out, n):
     plt.close(fig)
 
 
-def fig_events(dem, out):
+def fig_events(dem, out, extent):
     first = dem["particles"][sorted(dem["particles"].keys())[0]]
     ev = dem["events"]
     fig, ax = plt.subplots(figsize=(6.5, 6))
-    discs(ax, first["x"][...], first["r"][...], color="0.9")
+    discs(ax, first["x"][...], first["r"][...], extent, color="0.9")
     if ev["time"].shape[0]:
         xy, energy, mode = ev["x"][...], ev["energy"][...], ev["mode"][...]
         size = 8 + 200 * energy / energy.max()
@@ -84,11 +86,16 @@ def fig_events(dem, out):
     plt.close(fig)
 
 
-def fig_pressure(lbm, out, n):
-    groups = pick(lbm["fields"].keys(), n)
+def lattice_extent(lbm):
+    """The lattice's box in model units: x0, x1, y0, y1."""
     nx, ny, dx = int(lbm.attrs["nx"]), int(lbm.attrs["ny"]), float(lbm.attrs["dx"])
     x0, y0 = float(lbm.attrs["x0"]), float(lbm.attrs["y0"])
-    extent = (x0, x0 + nx * dx, y0, y0 + ny * dx)
+    return (x0, x0 + nx * dx, y0, y0 + ny * dx)
+
+
+def fig_pressure(lbm, out, n):
+    groups = pick(lbm["fields"].keys(), n)
+    extent = lattice_extent(lbm)
     fields = [lbm["fields"][g] for g in groups]
     # Fluid is node kind 0, and 3 where closed pores are skipped (each at its lumped pressure).
     wet = [np.isin(f["kind"][...], (0, 3)) for f in fields]
@@ -150,11 +157,15 @@ def main():
             return 2
     # A run stopped before its first output leaves files without fields; a damaged file does not
     # open.
-    path = dem_path
+    path = lbm_path
     try:
+        with h5py.File(lbm_path, "r") as lbm:  # its attributes are written as the run starts
+            extent = lattice_extent(lbm)
+        path = dem_path
         with h5py.File(dem_path, "r") as dem:
-            fig_displacement(dem, os.path.join(args.run, "fig3_displacement.png"), args.instants)
-            fig_events(dem, os.path.join(args.run, "fig4_events.png"))
+            fig_displacement(dem, os.path.join(args.run, "fig3_displacement.png"), args.instants,
+                             extent)
+            fig_events(dem, os.path.join(args.run, "fig4_events.png"), extent)
         path = lbm_path
         with h5py.File(lbm_path, "r") as lbm:
             fig_pressure(lbm, os.path.join(args.run, "fig5_pressure.png"), args.instants)

@@ -491,6 +491,24 @@ class PlotRun(unittest.TestCase):
     def plot(self, *args):
         return run(["/usr/bin/python3", os.path.join(ROOT, "tools", "plot_run.py"), *args])
 
+    def test_discs_are_drawn_in_the_lattices_box(self):
+        # Framed by the discs alone, settling_disc's one disc filled every panel, so its fall
+        # could not be seen.
+        import importlib.util
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        spec = importlib.util.spec_from_file_location("plot_run", os.path.join(ROOT, "tools", "plot_run.py"))
+        plot_run = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(plot_run)
+        fig, ax = plt.subplots()
+        plot_run.discs(ax, np.array([[0.5, 3.0]]), np.array([0.1]), (0.0, 1.0, 0.0, 4.0))
+        self.assertEqual(ax.get_xlim(), (0.0, 1.0))
+        self.assertEqual(ax.get_ylim(), (0.0, 4.0))
+        plot_run.discs(ax, np.array([[0.5, 3.95]]), np.array([0.1]), (0.0, 1.0, 0.0, 4.0))
+        self.assertAlmostEqual(ax.get_ylim()[1], 4.05)  # a disc past the box is not cut
+        plt.close(fig)
+
     def test_a_run_gets_its_four_pictures_and_a_broken_one_a_clear_error(self):
         with tempfile.TemporaryDirectory() as d:
             good = os.path.join(d, "good")
