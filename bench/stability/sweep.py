@@ -809,9 +809,9 @@ def maps():
     ms.append(Map("coupled_deadlines", "settling_disc to t = 0.2 with short deadlines",
                   "orchestrator", "cases/settling_disc/case.toml",
                   Axis("step_deadline", "[coupling] step_deadline (s)",
-                       [1e-4, 1e-3, 1e-2, 1.0], ("step_deadline",)),
+                       [1e-3, 1e-2, 0.1, 1.0], ("step_deadline",)),
                   Axis("connect_deadline", "[coupling] connect_deadline (s)",
-                       [1e-4, 1e-2, 0.1, 1.0, 10.0], ("connect_deadline",)),
+                       [1e-3, 1e-2, 0.1, 1.0, 10.0], ("connect_deadline",)),
                   deadlines, COUPLED_FLOOR_S, "the orchestrator's hang detectors"))
     return ms
 
