@@ -119,6 +119,16 @@ class AltDem(hfcp.Participant):
 
     def step(self, msg):
         index = msg.array("index", np.uint32, 1)[:, 0]
+        # PROTOCOL.md section 6: rows in increasing index order, each a particle of STATIC.
+        if len(index) and (np.any(np.diff(index.astype(np.int64)) <= 0) or index[-1] >= len(self.r)):
+            raise hfcp.ProtocolError("%s: index rows must increase within the %d particles, got %s"
+                                     % (msg.label, len(self.r), index.tolist()[:10]))
+        if "drag" in msg.arrays:  # not used here, but a value no state has (section 9)
+            drag = msg.array("drag", np.float64, 2)
+            hfcp.require_finite(msg.label, "drag", drag)
+            if np.any(drag < 0):
+                raise hfcp.ProtocolError("%s: drag of item %d is negative" % (
+                    msg.label, int(np.argwhere(drag < 0)[0][0])))
         self.fluid_f[:] = 0
         self.fluid_t[:] = 0
         force, torque = msg.array("force", np.float64, 2), msg.array("torque", np.float64, 1)

@@ -6,6 +6,7 @@
 #include <malloc.h>
 #endif
 
+#include <algorithm>
 #include <filesystem>
 #include <system_error>
 
@@ -81,8 +82,9 @@ std::string resolve_endpoint(zmq::socket_t& s, const std::string& requested) {
 
 } // namespace
 
-OrchestratorEndpoint::OrchestratorEndpoint(const std::string& endpoint)
-    : context_(1), socket_(context_, zmq::socket_type::router) {
+OrchestratorEndpoint::OrchestratorEndpoint(const std::string& endpoint,
+                                           std::vector<std::string> roles)
+    : context_(1), socket_(context_, zmq::socket_type::router), roles_(std::move(roles)) {
   configure(socket_);
   socket_.set(zmq::sockopt::router_mandatory, 1);
   try {
@@ -123,29 +125,41 @@ Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::functio
   const auto deadline = Clock::now() + timeout;
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
   for (;;) {
-    const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
-    if (left.count() <= 0)
-      throw TimeoutError("no message from any solver within " + std::to_string(timeout.count()) +
-                         " ms");
-    poll_once(item, std::min(left, kPollSlice));
-    if (item.revents & ZMQ_POLLIN) break;
-    if (idle) idle();
-  }
-  std::vector<zmq::message_t> frames;
-  zmq::message_t id;
-  if (!socket_.recv(id, zmq::recv_flags::dontwait))
-    throw ProtocolError("poll said ready, receive failed");
-  receive_rest(socket_, frames);
-  std::string role = id.to_string();
-  try {
-    return Received{role, decode(frames, "solver '" + role + "'")};
-  } catch (const ProtocolError& e) {
-    // PROTOCOL.md section 9: the receiver answers ERROR naming the check, then stops.
-    try {
-      send(role, make_error(e.what()), Millis(1000));
-    } catch (const ProtocolError&) {
+    for (;;) {
+      const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
+      if (left.count() <= 0)
+        throw TimeoutError("no message from any solver within " + std::to_string(timeout.count()) +
+                           " ms");
+      poll_once(item, std::min(left, kPollSlice));
+      if (item.revents & ZMQ_POLLIN) break;
+      if (idle) idle();
     }
-    throw;
+    std::vector<zmq::message_t> frames;
+    zmq::message_t id;
+    if (!socket_.recv(id, zmq::recv_flags::dontwait))
+      throw ProtocolError("poll said ready, receive failed");
+    receive_rest(socket_, frames);
+    const std::string role = id.to_string();
+    auto answer = [&](const std::string& reason) {
+      try {
+        send(role, make_error(reason), Millis(1000));
+      } catch (const ProtocolError&) {
+      }
+    };
+    if (!roles_.empty() && std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
+      std::string known;
+      for (const std::string& r : roles_) known += (known.empty() ? "" : " or ") + r;
+      answer("unknown role '" + role + "': expected " + known);
+      continue;
+    }
+    try {
+      return Received{role, decode(frames, "solver '" + role + "'")};
+    } catch (ProtocolError& e) {
+      // PROTOCOL.md section 9: the receiver answers ERROR naming the check, then stops.
+      answer(e.what());
+      e.peer = role;
+      throw;
+    }
   }
 }
 

@@ -143,8 +143,33 @@ const std::string& Message::text(const std::string& key) const {
   return it->second;
 }
 
+namespace {
+// PROTOCOL.md section 5: a number as %.17g writes it (digits, an optional fraction and exponent,
+// or nan), an integer as digits; no space and no other form (strtod alone took " 5", hex and
+// "infinity").
+bool decimal_text(const std::string& s, bool integer) {
+  auto digit = [&](std::size_t i) { return i < s.size() && s[i] >= '0' && s[i] <= '9'; };
+  std::size_t i = !s.empty() && (s[0] == '+' || s[0] == '-') ? 1 : 0;
+  if (!integer && s.compare(i, std::string::npos, "nan") == 0) return true;
+  std::size_t digits = 0;
+  for (; digit(i); ++i) ++digits;
+  if (!integer && i < s.size() && s[i] == '.')
+    for (++i; digit(i); ++i) ++digits;
+  if (digits == 0) return false;
+  if (!integer && i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    if (!digit(i)) return false;
+    while (digit(i)) ++i;
+  }
+  return i == s.size();
+}
+} // namespace
+
 double Message::number(const std::string& key) const {
   const std::string& s = text(key);
+  if (!decimal_text(s, false))
+    throw ProtocolError(label() + ": key '" + key + "' = '" + s + "' is not a number");
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   // Only overflow is refused: strtod also flags subnormals, which %.17g writes and must read back.
@@ -158,7 +183,7 @@ std::int64_t Message::integer(const std::string& key) const {
   char* end = nullptr;
   errno = 0;
   const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE)
+  if (!decimal_text(s, true) || *end != '\0' || errno == ERANGE)
     throw ProtocolError(label() + ": key '" + key + "' = '" + s + "' is not an integer");
   return v;
 }

@@ -42,14 +42,16 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
   const std::string me = hello.role + " participant";
   SolverEndpoint ep(endpoint, hello.role);
   Millis deadline(std::int64_t(kDefaultDeadlineS * 1000));
-  // PROTOCOL.md section 7: greeted -> configured (CONFIG case) -> started (CONFIG steps) -> ready
-  // (STATIC exchanged, windows may run).
-  enum class State { Greeted, Configured, Started, Ready } state = State::Greeted;
-  const char* const state_names[] = {"greeted", "configured", "started", "ready"};
+  // PROTOCOL.md section 7: hello sent -> greeted (HELLO|REPLY) -> configured (CONFIG case) ->
+  // started (CONFIG steps) -> ready (STATIC exchanged, windows may run).
+  enum class State { HelloSent, Greeted, Configured, Started, Ready } state = State::HelloSent;
+  const char* const state_names[] = {"hello sent", "greeted", "configured", "started", "ready"};
+  auto unexpected = [&](const Message& m, const std::string& why = "") {
+    return ProtocolError("unexpected " + m.label() + " in state " + state_names[int(state)] + why);
+  };
   auto require = [&](State s, const Message& m) {
     if (state != s)
-      throw ProtocolError("unexpected " + m.label() + " in state " + state_names[int(state)] +
-                          " (it belongs in state " + state_names[int(s)] + ")");
+      throw unexpected(m, std::string(" (it belongs in state ") + state_names[int(s)] + ")");
   };
   bool started = false;
   std::int64_t windows = 0;      // from CONFIG steps
@@ -72,9 +74,14 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
     ep.send(to_message(hello));
     for (;;) {
       Message m = ep.receive(deadline);
+      // The orchestrator answers HELLO and asks everything else (section 6).
+      if (m.is_reply() != (m.type == MessageType::Hello)) throw unexpected(m);
       switch (m.type) {
       case MessageType::Hello:
-        if (!m.is_reply()) throw ProtocolError("unexpected HELLO from the orchestrator");
+        require(State::HelloSent, m);
+        m.text("name");
+        m.text("version");
+        state = State::Greeted;
         break;
       case MessageType::Config: {
         Message r = reply_to(MessageType::Config);
@@ -122,9 +129,9 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         break;
       }
       case MessageType::Static:
-        if (p.owns_particles())
-          throw ProtocolError("unexpected STATIC: this participant owns the particles");
+        if (p.owns_particles()) throw unexpected(m, " (this participant owns the particles)");
         require(State::Started, m);
+        m.text("reason");
         p.receive_particles(particle_set_from(m));
         state = State::Ready;
         ep.send(reply_to(MessageType::Static));
@@ -135,6 +142,7 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
           throw ProtocolError("STEP for window " + std::to_string(m.window) + " where window " +
                               std::to_string(next_window) + " of " + std::to_string(windows) +
                               " is due");
+        m.number("t");
         ++next_window;
         const auto t0 = Clock::now();
         Message r = p.step(m);
@@ -151,11 +159,14 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         break;
       }
       case MessageType::Checkpoint:
-        ep.send(
-            make_error("not supported: CHECKPOINT (restart is not implemented in this version)"));
+        // The reason's exact text is the spec's (section 6): an orchestrator may compare it.
+        ep.send(make_error("not supported: CHECKPOINT"));
         break;
       case MessageType::Finish: {
-        const std::string reason = m.meta.count("reason") ? m.meta.at("reason") : "done";
+        const std::string& reason = m.text("reason");
+        if (reason != "done" && reason != "interrupted" && reason != "abort")
+          throw ProtocolError("FINISH: reason '" + reason +
+                              "' is none of done, interrupted and abort");
         if (started) p.finish(reason);
         ep.send(reply_to(MessageType::Finish));
         return 0;
@@ -166,7 +177,7 @@ int run_participant(Participant& p, const Hello& hello, const std::string& endpo
         if (started) p.finish("abort");
         return 1;
       default:
-        throw ProtocolError("unexpected " + m.label() + " from the orchestrator");
+        throw unexpected(m);
       }
     }
   } catch (const TimeoutError& e) {

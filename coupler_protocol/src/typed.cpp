@@ -82,6 +82,18 @@ ParticleSet particle_set_from(const Message& m) {
   return set;
 }
 
+namespace {
+// PROTOCOL.md section 6: per-particle rows in increasing index order. A repeated index read as
+// given left the particle it stood in for frozen, with no error.
+void require_increasing(const Message& m, const std::vector<std::uint32_t>& index) {
+  for (std::size_t i = 1; i < index.size(); ++i)
+    if (index[i] <= index[i - 1])
+      throw ProtocolError(m.label() + ": index rows must increase, but row " + std::to_string(i) +
+                          " has " + std::to_string(index[i]) + " after " +
+                          std::to_string(index[i - 1]));
+}
+} // namespace
+
 Message to_message(const Kinematics& k, MessageType type, std::uint64_t window) {
   Message m = make_message(type, false, window);
   m.item_count = k.size();
@@ -100,6 +112,7 @@ Kinematics kinematics_from(const Message& m) {
 
 void kinematics_from(const Message& m, Kinematics& into) {
   m.array_into("index", 1, into.index);
+  require_increasing(m, into.index);
   m.array_into("x", 2, into.x);
   m.array_into("v", 2, into.v);
   m.array_into("omega", 1, into.omega);
@@ -123,6 +136,7 @@ Forces forces_from(const Message& m) {
 
 void forces_from(const Message& m, Forces& into) {
   m.array_into("index", 1, into.index);
+  require_increasing(m, into.index);
   m.array_into("force", 2, into.force);
   m.array_into("torque", 1, into.torque);
   if (m.has_array("drag"))

@@ -111,7 +111,9 @@ private:
   void output(std::int64_t windows_done);
   void finish(const std::string& reason);
   void abort(const std::string& reason);
-  Message expect(const std::string& role, MessageType type, double deadline_s, bool reply = false);
+  // `deadline_key`: the case key of the deadline, which a timeout's message names.
+  Message expect(const std::string& role, MessageType type, double deadline_s, bool reply = false,
+                 const char* deadline_key = "step_deadline");
   Message check_message(const std::string& role, Message m, MessageType type, bool reply);
   void accept_result(const std::string& role, const Message& m, std::int64_t k);
   [[noreturn]] void refuse(const std::string& role, const std::string& what);
@@ -197,19 +199,22 @@ void CoupledRun::refuse(const std::string& role, const std::string& what) {
 }
 
 // The next message from `role`, which must be `type`; ERROR and anything else end the run.
-Message CoupledRun::expect(const std::string& role, MessageType type, double deadline_s,
-                           bool reply) {
+Message CoupledRun::expect(const std::string& role, MessageType type, double deadline_s, bool reply,
+                           const char* deadline_key) {
   Message m;
   try {
     m = endpoint_->receive_from(role, millis(deadline_s), [this] { check_children(); });
   } catch (const cp::TimeoutError& e) {
     failed_role_ = role;
-    throw RunError(std::string(e.what()) + " " + where() +
-                   " (hung? raise [coupling] step_deadline if it is only slow)");
-  } catch (const cp::VersionError&) {
+    throw RunError(std::string(e.what()) + " " + where() + " (hung? raise [coupling] " +
+                   deadline_key + " if it is only slow)");
+  } catch (const cp::VersionError& e) {
+    failed_role_ = e.peer.empty() ? role : e.peer;
     throw;
   } catch (const cp::ProtocolError& e) {
-    failed_role_ = role;
+    // The other solver's message may be the bad one: it is the one to blame, and the one waited
+    // for is told to finish (it was killed unwarned).
+    failed_role_ = e.peer.empty() ? role : e.peer;
     throw RunError(std::string(e.what()) + " " + where());
   }
   return check_message(role, std::move(m), type, reply);
@@ -248,6 +253,7 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
     steps_[lbm ? 0 : 1] = steps;
     if (lbm) {
       cp::forces_from(m, forces_);
+      cp::require_state(m.label(), forces_);
       for (std::uint32_t i : forces_.index)
         if (i >= n)
           refuse(role,
@@ -259,6 +265,9 @@ void CoupledRun::accept_result(const std::string& role, const Message& m, std::i
     } else {
       // Every particle, or with send_moved only those that felt the fluid or moved.
       cp::kinematics_from(m, from_dem_);
+      // Checked here, where the message is known: forwarded, it made the LBM refuse it as its
+      // STEP's, and the run blamed the LBM.
+      cp::require_state(m.label(), from_dem_);
       if (move_limit_ == 0 && from_dem_.size() != n)
         refuse(role, "sent the state of " + std::to_string(from_dem_.size()) + " particles of " +
                          std::to_string(n));
@@ -303,7 +312,8 @@ void CoupledRun::start() {
   choose_placement();
   // Before the endpoint: the I/O thread its socket starts takes this thread's core.
   if (placement_.message_core >= 0) bind_orchestrator(placement_.message_core);
-  endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(bind);
+  endpoint_ = std::make_unique<cp::OrchestratorEndpoint>(
+      bind, std::vector<std::string>(std::begin(kRoles), std::end(kRoles)));
   print_lines(std::cout, "orchestrator: coupling endpoint " + endpoint_->endpoint());
   if (opt_.attach) {
     print_lines(std::cout, "orchestrator: waiting for solvers: start each with --connect " +
@@ -345,14 +355,15 @@ void CoupledRun::handshake() {
     } catch (const cp::TimeoutError&) {
       throw too_late(); // the deadline passed inside the wait
     }
-    if (r.role != "dem" && r.role != "lbm") {
-      endpoint_->send(r.role, cp::make_error("unknown role '" + r.role + "': expected dem or lbm"));
-      continue;
-    }
-    if (r.message.type != MessageType::Hello || hellos.count(r.role)) {
+    // The endpoint hears no other role (kRoles).
+    if (r.message.type != MessageType::Hello || r.message.is_reply() || hellos.count(r.role)) {
+      failed_role_ = r.role;
       endpoint_->send(r.role,
                       cp::make_error("unexpected " + r.message.label() + " during the handshake"));
-      throw RunError("solver '" + r.role + "' sent " + r.message.label() + " instead of HELLO");
+      throw RunError(
+          "solver '" + r.role + "' sent " +
+          (hellos.count(r.role) ? "a second HELLO" : r.message.label() + " instead of HELLO") +
+          " during the handshake");
     }
     cp::Hello h;
     try {
@@ -391,7 +402,8 @@ void CoupledRun::configure() {
   }
   double dt_lbm = 0;
   for (const std::string role : kRoles) {
-    Message r = expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
+    Message r =
+        expect(role, MessageType::Config, cfg_.connect_deadline_s, true, "connect_deadline");
     for (const auto& [k, v] : r.meta)
       if (k.rfind("derived.", 0) == 0) derived_[role + "." + k.substr(8)] = v;
     // A solver's step, which the sub-cycling divides: refused here naming the solver (a NaN went
@@ -424,12 +436,19 @@ void CoupledRun::configure() {
     send(role, std::move(m));
   }
   for (const std::string role : kRoles)
-    expect(role, MessageType::Config, cfg_.connect_deadline_s, true);
+    expect(role, MessageType::Config, cfg_.connect_deadline_s, true, "connect_deadline");
 }
 
 void CoupledRun::exchange_static() {
   Message s = expect("dem", MessageType::Static, cfg_.step_deadline_s);
-  const cp::ParticleSet set = cp::particle_set_from(s);
+  cp::ParticleSet set;
+  try {
+    s.text("reason"); // required (PROTOCOL.md section 6)
+    set = cp::particle_set_from(s);
+    cp::require_state(s.label(), set);
+  } catch (const cp::ProtocolError& e) {
+    refuse("dem", std::string("sent a bad STATIC: ") + e.what()); // the LBM was blamed for it
+  }
   kinematics_.index.resize(set.size());
   for (std::size_t i = 0; i < set.size(); ++i) kinematics_.index[i] = std::uint32_t(i);
   kinematics_.x = set.x;
@@ -659,7 +678,9 @@ int CoupledRun::run() {
     run_windows();
     finish(status_ == "done" ? "done" : "interrupted");
   } catch (const cp::VersionError& e) {
-    print_lines(std::cerr, std::string("orchestrator: error: ") + e.what());
+    print_lines(std::cerr, std::string("orchestrator: ") +
+                               (window_ < 0 ? "error: " : "run failed " + where() + ": ") +
+                               e.what());
     status_ = "failed: " + std::string(e.what());
     abort("abort");
     code = window_ < 0 ? 2 : 1; // PROTOCOL.md section 9: once steps have run, a run-time failure

@@ -2,7 +2,8 @@
 is told to take, and misbehaves on request.
 
     scripted_solver.py --role dem|lbm [--dt DT] [--particles N] [--counts FILE]
-                       [--fail-at WINDOW --mode crash|hang|error|major] [--major M] [--sleep S] [--output-sleep S]
+                       [--fail-at WINDOW --mode crash|hang|error|major|garbage] [--major M] [--sleep S] [--output-sleep S]
+                       [--nan-at WINDOW]
                        [--steps-off N] [--window-off N] [--silent]
                        --connect ENDPOINT
 """
@@ -55,8 +56,11 @@ class Scripted(hfcp.Participant):
 
     def particles(self):
         n = self.args.particles
+        x = np.zeros((n, 2))
+        if self.args.nan_at == -1:
+            x[0, 0] = np.nan
         return {"id": np.arange(n, dtype=np.uint64), "radius": np.full(n, 0.5),
-                "x": np.zeros((n, 2)), "v": np.zeros((n, 2)), "omega": np.zeros(n)}
+                "x": x, "v": np.zeros((n, 2)), "omega": np.zeros(n)}
 
     def step(self, msg):
         if self.args.fail_at is not None and msg.window == self.args.fail_at:
@@ -80,6 +84,8 @@ class Scripted(hfcp.Participant):
             n = self.args.particles
             arrays = {"index": np.arange(n, dtype=np.uint32), "x": np.zeros((n, 2)),
                       "v": np.zeros((n, 2)), "omega": np.zeros(n)}
+            if msg.window == self.args.nan_at:
+                arrays["x"][0, 0] = np.nan
         result = hfcp.Message(hfcp.RESULT, window=msg.window + self.args.window_off, arrays=arrays,
                               meta={"steps": str(self.steps + self.args.steps_off)})
         if self.args.fail_at is not None and msg.window == self.args.fail_at and self.args.mode == "major":
@@ -108,12 +114,13 @@ def main():
     ap.add_argument("--particles", type=int, default=10)
     ap.add_argument("--counts")
     ap.add_argument("--fail-at", type=int)
-    ap.add_argument("--mode", choices=["crash", "hang", "error", "major"],
+    ap.add_argument("--mode", choices=["crash", "hang", "error", "major", "garbage"],
                     help="major: the RESULT of window --fail-at in the next major version")
     ap.add_argument("--major", type=int, default=hfcp.MAJOR)
     ap.add_argument("--sleep", type=float, default=0.0, help="seconds per window")
     ap.add_argument("--burn", type=float, default=0.0, help="seconds of busy CPU per window")
     ap.add_argument("--output-sleep", type=float, default=0.0, help="seconds before answering OUTPUT")
+    ap.add_argument("--nan-at", type=int, help="a NaN position in STATIC (-1) or this window's RESULT")
     ap.add_argument("--steps-off", type=int, default=0, help="misreport the step count by this")
     ap.add_argument("--window-off", type=int, default=0, help="misreport the window by this")
     ap.add_argument("--silent", action="store_true", help="never say HELLO")
@@ -132,6 +139,15 @@ def main():
         ep.send(msg)
         time.sleep(2)
         return 0
+    if args.mode == "garbage":  # after its OUTPUT reply at fail_at windows done, 7 bytes unasked
+        real_send = hfcp.SolverEndpoint.send
+
+        def send(self, msg, timeout_ms=5000):
+            real_send(self, msg, timeout_ms)
+            if msg.type == hfcp.OUTPUT and msg.window == args.fail_at:
+                self._sock.send(b"garbage")
+
+        hfcp.SolverEndpoint.send = send
     return hfcp.run_participant(Scripted(args), args.connect)
 
 

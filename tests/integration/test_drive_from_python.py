@@ -223,6 +223,31 @@ class DriveSolvers(unittest.TestCase):
             self.assertIn("unexpected STEP in state greeted", err.text("reason"))
             self.assertEqual(proc.wait(timeout=10), 1)
 
+    def test_a_required_key_or_a_wrong_flag_is_refused_by_every_participant(self):
+        # PROTOCOL.md sections 6 and 9. Each was taken: a HELLO|REPLY with no name, a second one,
+        # a request carrying the REPLY flag, a FINISH with no reason (read as done).
+        alt_dem = [sys.executable, os.path.join(ROOT, "coupler_protocol", "python", "alt_dem.py")]
+        greet = hfcp.Message(hfcp.HELLO, reply=True, meta={"name": "test", "version": "1"})
+        cases = [([hfcp.Message(hfcp.HELLO, reply=True, meta={"version": "1"})],
+                  "HELLO|REPLY: required key 'name' is missing"),
+                 ([greet, greet], "unexpected HELLO|REPLY in state greeted"),
+                 ([greet, hfcp.Message(hfcp.CONFIG, reply=True, meta={"stage": "case"})],
+                  "unexpected CONFIG|REPLY in state greeted"),
+                 ([greet, hfcp.Message(hfcp.FINISH)], "FINISH: required key 'reason' is missing"),
+                 ([greet, hfcp.Message(hfcp.FINISH, meta={"reason": "later"})],
+                  "FINISH: reason 'later' is none of done, interrupted and abort")]
+        for command, role in (([os.path.join(BIN, "dem_solver")], "dem"),
+                              ([os.path.join(BIN, "lbm_solver")], "lbm"), (alt_dem, "dem")):
+            for messages, words in cases:
+                with self.subTest(command=command[-1], words=words):
+                    proc = subprocess.Popen(command + ["--connect", self.endpoint],
+                                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                    self.procs.append(proc)
+                    self.router.receive()  # HELLO
+                    for m in messages:
+                        self.router.send(role, m)
+                    self.assert_refused(proc, words)
+
     def test_a_bad_case_is_answered_with_an_error_of_kind_usage(self):
         proc = self.start("lbm_solver")
         r = self.router
@@ -275,6 +300,12 @@ class DriveSolvers(unittest.TestCase):
             self.assertTrue(r.receive()[1].reply)
             r.send("lbm", hfcp.Message(hfcp.STEP, window=window, meta={"t": "0"}, arrays=kinematics))
             self.assert_refused(proc, "STEP for window %d where window 0 of 2 is due" % window)
+        proc, _ = self.configured_lbm({})  # a STEP without its start time (section 6)
+        self.assertTrue(r.receive()[1].reply)
+        r.send("lbm", hfcp.Message(hfcp.STATIC, meta={"reason": "initial"}, arrays=disc))
+        self.assertTrue(r.receive()[1].reply)
+        r.send("lbm", hfcp.Message(hfcp.STEP, window=0, arrays=kinematics))
+        self.assert_refused(proc, "STEP: required key 't' is missing")
         proc, _ = self.configured_lbm({})
         self.assertTrue(r.receive()[1].reply)
         huge = dict(disc, radius=np.array([1e300]))

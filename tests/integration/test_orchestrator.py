@@ -108,6 +108,27 @@ class StaleSockets(unittest.TestCase):
                     os.remove(path)
 
 
+class Blame(unittest.TestCase):
+    def test_a_bad_message_is_the_senders_fault_and_the_other_is_told_to_finish(self):
+        # The DEM's garbage, sent unasked after an output and heard while the orchestrator waited
+        # for the LBM, was blamed on the LBM, which was then killed with no FINISH.
+        with tempfile.TemporaryDirectory() as d:
+            p, _ = run(write_case(d, dem="--fail-at 5 --mode garbage", lbm="--sleep 0.2"))
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("message from solver 'dem'", p.stderr)
+            self.assertEqual(load(d, "lbm.json")["reason"], "abort")
+
+    def test_a_dem_state_no_particle_has_is_the_dems_fault(self):
+        # Forwarded unchecked, the LBM refused it as its own STATIC's or STEP's, and was blamed.
+        for window, words in ((-1, "solver 'dem' sent a bad STATIC: STATIC: x of item 0 is nan"),
+                              (3, "solver 'dem' sent a bad RESULT: RESULT: x of item 0 is nan")):
+            with self.subTest(window=window), tempfile.TemporaryDirectory() as d:
+                p, _ = run(write_case(d, dem="--nan-at %d" % window))
+                self.assertEqual(p.returncode, 1, p.stderr)
+                self.assertIn(words, p.stderr)
+                self.assertEqual(load(d, "lbm.json")["reason"], "abort")
+
+
 class Timings(unittest.TestCase):
     def test_the_output_row_is_part_of_the_window_loop(self):
         # The first output ran before the loop's clock started but counted in the output row, so

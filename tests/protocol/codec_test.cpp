@@ -226,6 +226,48 @@ TEST(Refused, ValuesNoStateHas) {
   require_state("STEP", Kinematics{{0}, {0, 0}, {0, 0}, {0}});
 }
 
+// PROTOCOL.md section 6: per-particle rows in increasing index order. A repeated index passed,
+// and the particle it stood in for stayed frozen.
+TEST(Refused, IndexRowsThatDoNotIncrease) {
+  for (const std::vector<std::uint32_t>& index :
+       {std::vector<std::uint32_t>{0, 0}, std::vector<std::uint32_t>{1, 0}}) {
+    const Kinematics k{index, {0, 0, 1, 1}, {0, 0, 0, 0}, {0, 0}};
+    const Forces f{index, {0, 0, 0, 0}, {0, 0}, {}};
+    try {
+      kinematics_from(to_message(k, MessageType::Result, 0));
+      ADD_FAILURE() << "kinematics accepted";
+    } catch (const ProtocolError& e) {
+      EXPECT_NE(std::string(e.what()).find("RESULT: index rows must increase, but row 1 has"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(forces_from(to_message(f, MessageType::Step, 0)), ProtocolError);
+  }
+  EXPECT_EQ(forces_from(to_message(Forces{{0, 5}, {0, 0, 0, 0}, {0, 0}, {}}, MessageType::Step, 0))
+                .index.size(),
+            2u);
+}
+
+// Section 5: numbers as %.17g writes them, integers as digits, nothing else.
+TEST(Refused, NumbersInAnyOtherForm) {
+  Message m = make_message(MessageType::Config);
+  for (const char* good : {"1", "-2.5", "+.5", "1e-300", "4.9406564584124654e-324", "nan"}) {
+    m.set("v", std::string(good));
+    EXPECT_NO_THROW(m.number("v")) << good;
+  }
+  for (const char* bad :
+       {"", " 5", "5 ", "0x10", "inf", "infinity", "1_0", "1e", ".", "e5", "1e999"}) {
+    m.set("v", std::string(bad));
+    EXPECT_THROW(m.number("v"), ProtocolError) << "'" << bad << "'";
+  }
+  for (const char* bad : {" 5", "+", "1.0", "1e3", "99999999999999999999"}) {
+    m.set("v", std::string(bad));
+    EXPECT_THROW(m.integer("v"), ProtocolError) << "'" << bad << "'";
+  }
+  m.set("v", std::string("-12"));
+  EXPECT_EQ(m.integer("v"), -12);
+}
+
 TEST(Refused, MalformedMetadata) {
   EXPECT_THROW(decode_meta("novalue\n"), ProtocolError);
   EXPECT_THROW(decode_meta("k=bad \\x escape\n"), ProtocolError);

@@ -1,8 +1,13 @@
 // Deadlines: every wait ends with an error soon after its deadline.
+#include "hf/cp/codec.hpp"
 #include "hf/cp/endpoint.hpp"
 #include "hf/cp/protocol_error.hpp"
+#include <chrono>
 #include <gtest/gtest.h>
+#include <iterator>
+#include <thread>
 #include <unistd.h>
+#include <zmq_addon.hpp>
 
 using namespace hf::cp;
 using Clock = std::chrono::steady_clock;
@@ -58,6 +63,50 @@ TEST(Deadline, SolverReceiveTimesOut) {
 TEST(Deadline, SendToAnUnknownRoleFailsAtOnce) {
   OrchestratorEndpoint orch(ipc_endpoint("unknown"));
   EXPECT_THROW(orch.send("dem", make_message(MessageType::Finish)), ProtocolError);
+}
+
+// On a tcp:// endpoint anyone may connect: a stray peer's garbage ended the run, where its valid
+// HELLO was only refused.
+TEST(Endpoint, APeerOfNoKnownRoleIsAnsweredAndNotHeard) {
+  OrchestratorEndpoint orch("tcp://127.0.0.1:0", {"dem", "lbm"});
+  zmq::context_t ctx(1);
+  zmq::socket_t stray(ctx, zmq::socket_type::dealer);
+  stray.set(zmq::sockopt::routing_id, "xyz");
+  stray.set(zmq::sockopt::linger, 0);
+  stray.connect(orch.endpoint());
+  stray.send(zmq::buffer(std::string("garbage")), zmq::send_flags::none);
+  SolverEndpoint dem(orch.endpoint(), "dem");
+  std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the stray's frame comes first
+  dem.send(make_message(MessageType::Hello));
+  const Received r = orch.receive(Millis(2000));
+  EXPECT_EQ(r.role, "dem");
+  EXPECT_EQ(r.message.type, MessageType::Hello);
+  zmq::pollitem_t item{static_cast<void*>(stray), 0, ZMQ_POLLIN, 0};
+  ASSERT_EQ(zmq::poll(&item, 1, std::chrono::milliseconds(2000)), 1);
+  std::vector<zmq::message_t> answer;
+  ASSERT_TRUE(zmq::recv_multipart(stray, std::back_inserter(answer)));
+  const Message error = decode(answer, "the orchestrator");
+  EXPECT_EQ(error.type, MessageType::Error);
+  EXPECT_EQ(error.text("reason"), "unknown role 'xyz': expected dem or lbm");
+}
+
+// A bad message names the peer that sent it: the orchestrator may be waiting for the other one.
+TEST(Endpoint, ABadMessageNamesItsSender) {
+  OrchestratorEndpoint orch("tcp://127.0.0.1:0", {"dem", "lbm"});
+  zmq::context_t ctx(1);
+  zmq::socket_t dem(ctx, zmq::socket_type::dealer);
+  dem.set(zmq::sockopt::routing_id, "dem");
+  dem.set(zmq::sockopt::linger, 0);
+  dem.connect(orch.endpoint());
+  dem.send(zmq::buffer(std::string("garbage")), zmq::send_flags::none);
+  try {
+    orch.receive_from("lbm", Millis(2000));
+    ADD_FAILURE() << "garbage accepted";
+  } catch (const TimeoutError&) {
+    ADD_FAILURE() << "garbage not seen";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(e.peer, "dem");
+  }
 }
 
 TEST(Endpoint, MessagesFromAnotherRoleWaitInTheQueue) {

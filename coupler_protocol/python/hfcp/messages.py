@@ -1,4 +1,5 @@
 """HFCP messages: header, manifest, metadata and arrays (PROTOCOL.md sections 2-6)."""
+import math
 import re
 import struct
 
@@ -20,8 +21,12 @@ DTYPES = {1: np.dtype("<f8"), 2: np.dtype("<f4"), 3: np.dtype("<i8"), 4: np.dtyp
           5: np.dtype("<u8"), 6: np.dtype("<u4"), 7: np.dtype("u1")}
 _CODES = {dt: code for code, dt in DTYPES.items()}
 _HEADER = struct.Struct("<4sHHHHIQQIIQ")
-_NAME = re.compile(r"^[a-z0-9_]{1,24}$")
-_KEY = re.compile(r"^[a-z0-9_.]+$")
+# Matched whole (fullmatch): "$" would let a final newline through.
+_NAME = re.compile(r"[a-z0-9_]{1,24}")
+_KEY = re.compile(r"[a-z0-9_.]+")
+# PROTOCOL.md section 5: numbers as %.17g writes them, integers as digits; nothing else.
+_NUMBER = re.compile(r"[+-]?(?:nan|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)")
+_INTEGER = re.compile(r"[+-]?[0-9]+")
 
 
 class ProtocolError(RuntimeError):
@@ -102,23 +107,23 @@ class Message:
         return self.meta[key]
 
     def number(self, key):
-        try:
-            return float(self.text(key))
-        except ValueError:
-            raise ProtocolError("%s: key %r is not a number" % (self.label, key)) from None
+        s = self.text(key)
+        v = float(s) if _NUMBER.fullmatch(s) else math.inf
+        if math.isinf(v):  # not decimal text, or past the largest double
+            raise ProtocolError("%s: key %r = %r is not a number" % (self.label, key, s))
+        return v
 
     def integer(self, key):
-        try:
-            return int(self.text(key), 10)
-        except ValueError:
-            raise ProtocolError("%s: key %r = %r is not an integer" % (
-                self.label, key, self.text(key))) from None
+        s = self.text(key)
+        if not _INTEGER.fullmatch(s) or not -2**63 <= int(s) < 2**63:
+            raise ProtocolError("%s: key %r = %r is not an integer" % (self.label, key, s))
+        return int(s)
 
 
 def encode_meta(meta):
     lines = []
     for key in sorted(meta):
-        if not _KEY.match(key):
+        if not _KEY.fullmatch(key):
             raise ValueError("metadata key %r is not [a-z0-9_.]+" % key)
         value = str(meta[key]).replace("\\", "\\\\").replace("\n", "\\n")
         lines.append("%s=%s\n" % (key, value))
@@ -141,7 +146,7 @@ def decode_meta(data):
         if "=" not in line:
             raise ProtocolError(where + " has no '='")
         key, raw = line.split("=", 1)
-        if not _KEY.match(key):
+        if not _KEY.fullmatch(key):
             raise ProtocolError("%s: key %r is not [a-z0-9_.]+" % (where, key))
         value, i = [], 0
         while i < len(raw):
@@ -168,7 +173,7 @@ def encode(msg):
     meta = encode_meta(msg.meta)
     manifest = bytearray()
     for name, a in msg.arrays.items():
-        if not _NAME.match(name):
+        if not _NAME.fullmatch(name):
             raise ValueError("array name %r is not [a-z0-9_]{1,24}" % name)
         manifest += struct.pack("<24sBB6x", name.encode("ascii"), _CODES[a.dtype], a.shape[1])
     header = _HEADER.pack(MAGIC, msg.major, msg.minor, msg.type, msg.flags, HEADER_SIZE,
@@ -225,7 +230,7 @@ def decode(frames, peer="the orchestrator", max_frame_bytes=MAX_FRAME_BYTES):
         raw, code, comps = struct.unpack_from("<24sBB", manifest, ENTRY_SIZE * j)
         name = raw.split(b"\0", 1)[0].decode("ascii", "replace")
         arr = "%s: array %d %r" % (what, j, name)
-        if not _NAME.match(name):
+        if not _NAME.fullmatch(name):
             raise ProtocolError(arr + ": name is not [a-z0-9_]{1,24}")
         if name in msg.arrays:
             raise ProtocolError(arr + ": name repeated")

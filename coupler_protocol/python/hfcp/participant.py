@@ -85,13 +85,16 @@ def run_participant(p, endpoint):
     deadline_ms = 120000
     started = False
     windows = next_window = 0  # the windows configured, and the STEP due (they come 0, 1, ...)
-    # PROTOCOL.md section 7: greeted -> configured -> started -> ready (windows may run).
-    state = ["greeted"]
+    # PROTOCOL.md section 7: hello sent -> greeted -> configured -> started -> ready (windows may
+    # run).
+    state = ["hello sent"]
+
+    def unexpected(m, why=""):
+        return ProtocolError("unexpected %s in state %s%s" % (m.label, state[0], why))
 
     def require(wanted, m):
         if state[0] != wanted:
-            raise ProtocolError("unexpected %s in state %s (it belongs in state %s)" % (
-                m.label, state[0], wanted))
+            raise unexpected(m, " (it belongs in state %s)" % wanted)
 
     def fail(reason, kind, code):
         print("%s participant: %s" % (p.role, reason), file=sys.stderr)
@@ -108,9 +111,15 @@ def run_participant(p, endpoint):
                                      "capabilities": ""}))
         while True:
             m = ep.receive(deadline_ms)
-            if m.type == HELLO and m.reply:
-                continue
-            if m.type == CONFIG:
+            # The orchestrator answers HELLO and asks everything else (section 6).
+            if m.reply != (m.type == HELLO):
+                raise unexpected(m)
+            if m.type == HELLO:
+                require("hello sent", m)
+                m.text("name")
+                m.text("version")
+                state[0] = "greeted"
+            elif m.type == CONFIG:
                 stage = m.text("stage")
                 meta = {"stage": stage}
                 if stage == "case":
@@ -148,8 +157,11 @@ def run_participant(p, endpoint):
                         state[0] = "ready"
                 else:
                     raise ProtocolError("CONFIG stage %r is neither case nor steps" % stage)
-            elif m.type == STATIC and not p.owns_particles:
+            elif m.type == STATIC:
+                if p.owns_particles:
+                    raise unexpected(m, " (this participant owns the particles)")
                 require("started", m)
+                m.text("reason")
                 p.receive_particles(m)
                 state[0] = "ready"
                 ep.send(Message(STATIC, reply=True))
@@ -158,6 +170,7 @@ def run_participant(p, endpoint):
                 if m.window != next_window or m.window >= windows:
                     raise ProtocolError("STEP for window %d where window %d of %d is due" % (
                         m.window, next_window, windows))
+                m.number("t")
                 next_window += 1
                 t0 = time.perf_counter()
                 r = p.step(m)
@@ -171,8 +184,12 @@ def run_participant(p, endpoint):
             elif m.type == CHECKPOINT:
                 ep.send(Message(ERROR, meta={"reason": "not supported: CHECKPOINT"}))
             elif m.type == FINISH:
+                reason = m.text("reason")
+                if reason not in ("done", "interrupted", "abort"):
+                    raise ProtocolError("FINISH: reason %r is none of done, interrupted and abort"
+                                        % reason)
                 if started:
-                    p.finish(m.meta.get("reason", "done"))
+                    p.finish(reason)
                 ep.send(Message(FINISH, reply=True))
                 return 0
             elif m.type == ERROR:
@@ -182,7 +199,7 @@ def run_participant(p, endpoint):
                     p.finish("abort")
                 return 1
             else:
-                raise ProtocolError("unexpected %s from the orchestrator" % m.label)
+                raise unexpected(m)
     except TimeoutError_ as e:
         return fail(str(e) + "; stopping", "run", 1)
     except (UsageError, VersionError) as e:

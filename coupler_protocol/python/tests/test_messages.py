@@ -112,6 +112,28 @@ class Refused(unittest.TestCase):
         f[0] = bytes(header)
         self.assertIn("metadata line 2 is not UTF-8 (byte 18 of the frame)", error_of(f))
 
+    def test_numbers_in_any_other_form(self):
+        # Section 5, as the C++ decoder reads them: float() and int() took "1_0", " 5 ", "infinity".
+        m = hfcp.Message(hfcp.CONFIG)
+        for good in ("1", "-2.5", "+.5", "1e-300", "nan"):
+            m.meta["v"] = good
+            m.number("v")
+        for bad in ("", " 5", "5 ", "0x10", "inf", "infinity", "1_0", "1e", ".", "1e999"):
+            m.meta["v"] = bad
+            with self.assertRaises(hfcp.ProtocolError, msg=repr(bad)):
+                m.number("v")
+        for bad in (" 5", "1_0", "1.0", "99999999999999999999"):
+            m.meta["v"] = bad
+            with self.assertRaises(hfcp.ProtocolError, msg=repr(bad)):
+                m.integer("v")
+
+    def test_a_name_or_key_with_a_final_newline(self):
+        # "$" matched before a final newline: the encoder wrote what its own decoder refused.
+        with self.assertRaises(ValueError):
+            hfcp.encode(hfcp.Message(hfcp.HELLO, meta={"role\n": "lbm"}))
+        with self.assertRaises(ValueError):
+            hfcp.encode(hfcp.Message(hfcp.STEP, arrays={"extra\n": np.zeros((1, 1))}))
+
     def test_missing_array_named(self):
         with self.assertRaisesRegex(hfcp.ProtocolError, "'force' is missing"):
             hfcp.Message(hfcp.RESULT).array("force", np.float64, 2)

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 #include <zmq.hpp>
 
 namespace hf::cp {
@@ -20,8 +21,10 @@ struct Received {
 
 class OrchestratorEndpoint {
 public:
-  // Binds `endpoint` (ipc://PATH or tcp://HOST:PORT; port 0 or * picks a free one).
-  explicit OrchestratorEndpoint(const std::string& endpoint);
+  // Binds `endpoint` (ipc://PATH or tcp://HOST:PORT; port 0 or * picks a free one). With
+  // `roles`, a peer connected under any other routing id is answered ERROR and never heard: on a
+  // tcp:// endpoint anyone may connect, and a stray one's garbage would end the run.
+  explicit OrchestratorEndpoint(const std::string& endpoint, std::vector<std::string> roles = {});
   // Closes the socket; an ipc:// endpoint's socket file goes with it.
   ~OrchestratorEndpoint();
   OrchestratorEndpoint(const OrchestratorEndpoint&) = delete;
@@ -34,7 +37,8 @@ public:
   void send(const std::string& role, const Message& message, Millis timeout = Millis(5000));
   void send(const std::string& role, Message&& message, Millis timeout = Millis(5000));
   // The next message from any solver. `idle` runs between short polls (for liveness checks of the
-  // solver processes) and may throw. Throws TimeoutError past `timeout`.
+  // solver processes) and may throw. Throws TimeoutError past `timeout`, and ProtocolError, with
+  // its peer, for a message that breaks the protocol (after answering it ERROR).
   Received receive(Millis timeout, const std::function<void()>& idle = {});
   // The next message from `role`; messages from others wait in a queue.
   Message receive_from(const std::string& role, Millis timeout,
@@ -47,6 +51,7 @@ private:
   zmq::context_t context_;
   zmq::socket_t socket_;
   std::string endpoint_;
+  std::vector<std::string> roles_;
   std::map<std::string, std::deque<Message>> pending_;
 };
 

@@ -7,6 +7,9 @@ namespace hf::cp {
 
 struct ProtocolError : hf::RunError {
   using hf::RunError::RunError;
+  // Who sent the message that was wrong, where the receiver knows (the orchestrator's endpoint
+  // hears both solvers: the one it waits for may not be the one at fault).
+  std::string peer;
 };
 
 // A wait that passed its deadline.
