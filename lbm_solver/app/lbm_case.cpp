@@ -162,7 +162,8 @@ LbmCase read_lbm_case(const CaseFile& c) {
   mu.tau = s.real("tau");
   mu.dt = s.real("dt");
   if ((mu.tau > 0) == (mu.dt > 0)) s.fail("tau", "or dt: give exactly one of them");
-  if (s.given("tau") && !(mu.tau > 0.5))
+  // 0 is "not given" (the schema's default), so a case with tau can switch to dt by --set.
+  if (mu.tau != 0.0 && !(mu.tau > 0.5))
     s.fail("tau", "= " + number_text(mu.tau) + " must be above 1/2");
   mu.nu = s.real("nu");
   mu.rho = s.real("rho");

@@ -46,6 +46,13 @@ def write(folder, name, text):
 
 
 class LbmSolver(unittest.TestCase):
+    def test_a_case_with_tau_switches_to_dt_by_set(self):
+        # tau = 0 is "not given" (KEYS.md), but a given 0 was refused as "must be above 1/2".
+        p = run([exe("lbm_solver"), case("schaefer_turek_2d1", "case.toml"), "--check",
+                 "--set", "lbm.tau=0", "--set", "lbm.dt=4e-4"])
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertIn("tau = 0.548", p.stdout)
+
     def test_tau_at_one_half_is_refused_naming_the_key(self):
         p = run([exe("lbm_solver"), case("poiseuille", "case.toml"), "--set", "lbm.tau=0.5"])
         self.assertEqual(p.returncode, 2)

@@ -116,9 +116,10 @@ TEST(Couette, ExactToRoundOff) {
 TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
   // Constant-pressure bottom and top (anti-bounce-back), walls left and right: plane Poiseuille
   // flow with u_max = (Delta p / L) W^2 / (8 rho nu). Reference: REFERENCES.md, Poiseuille; 1 %
-  // tolerance (the density varies by 0.6 % along the channel). At tau = 0.6 the imposed pressures
-  // sit on the walls (measured gradient 0.05 % above nominal); plain anti-bounce-back shifts them
-  // with the viscosity in a sheared flow (3.5 % at tau = 0.8 for W = 16), a known limitation.
+  // tolerance (the density varies by 0.6 % along the channel). Plain anti-bounce-back misses the
+  // viscous stress of the sheared flow at the sides (the library README's known limitation of
+  // Pressure): at this length it is within 0.14 %, at 32 nodes 11 % off (partly the entrance
+  // length) and at 128 1.2 %, and 3.5 % at tau = 0.8 for W = 16.
   LatticeParams p;
   p.nx = 16;
   p.ny = 64;

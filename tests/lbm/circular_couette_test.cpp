@@ -1,7 +1,10 @@
 // Circular Couette flow between a spinning disc and a fixed inverse disc (fluid inside a circle):
 // curved walls, the moving-wall term, torque by momentum exchange and inverse discs together.
 // Reference: torque per unit length on the inner cylinder T = 4 pi mu omega R1^2 R2^2 / (R2^2 -
-// R1^2) (Landau & Lifshitz, Fluid Mechanics, section 18), velocity u_theta = A r + B / r.
+// R1^2) (Landau & Lifshitz, Fluid Mechanics, section 18), velocity u_theta = A r + B / r. The
+// viscosity mu = rho nu takes the fluid's mean density at the end: the spinning wall's term adds
+// mass to the closed annulus (0.56 % over the run with Yu's walls, 0.09 % with staircase ones),
+// and against rho0 that gain made up part of the torque's agreement.
 #include "hf/lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
@@ -34,17 +37,21 @@ Result circular_couette(bool interpolated) {
   const double nu = (p.tau - 0.5) / 3.0;
   const double a = -omega * r1 * r1 / (r2 * r2 - r1 * r1),
                b = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
-  double num = 0.0, den = 0.0;
+  double num = 0.0, den = 0.0, mass = 0.0;
+  int nodes = 0;
   for (int j = 0; j < p.ny; ++j)
     for (int i = 0; i < p.nx; ++i) {
       if (lat.kind(i, j) != NodeKind::Fluid) continue;
+      mass += lat.density(i, j);
+      ++nodes;
       const double x = i + 0.5 - c, y = j + 0.5 - c, r = std::hypot(x, y);
       const double ut = a * r + b / r;
       const auto u = lat.velocity(i, j);
       num += std::pow(u[0] + ut * y / r, 2) + std::pow(u[1] - ut * x / r, 2);
       den += ut * ut;
     }
-  const double expected = -4.0 * M_PI * nu * omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+  const double mu = mass / nodes * nu;
+  const double expected = -4.0 * M_PI * mu * omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
   return {lat.torque(inner), lat.torque(outer), expected, std::sqrt(num / den)};
 }
 

@@ -35,7 +35,11 @@ TEST(Injection, PressureRampInClosedBox) {
               lat.injected_mass(), expected, 100.0 * (lat.injected_mass() / expected - 1.0),
               lat.region_pressure() - p0, rate * steps);
   EXPECT_NEAR(lat.injected_mass(), expected, 0.01 * expected) << "injected mass within 1 % of ramp";
-  EXPECT_NEAR(lat.region_pressure() - p0, rate * steps, 1e-9) << "region pressure on the ramp";
+  // Quasi-static: far from the region, in a corner, the pressure is on the ramp too (the region's
+  // own is the ramp by construction of the source, so it tells nothing; measured 0.44 % below).
+  const double corner = d2q9::cs2 * (lat.density(1, 1) - 1.0);
+  std::printf("ramp: corner p - p0 = %.6e\n", corner);
+  EXPECT_NEAR(corner, rate * steps, 0.02 * rate * steps) << "the far corner on the ramp within 2 %";
   EXPECT_NEAR(lat.total_mass() - m0, lat.injected_mass(), 1e-9 * m0)
       << "closed box: the mass gained is the mass injected";
 }

@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 namespace {
 
@@ -13,9 +15,15 @@ using hf::lbm::Collision;
 using hf::lbm::Lattice;
 using hf::lbm::LatticeParams;
 
-// Relative L2 velocity error at t = 2 decay times 1 / (2 nu k^2) on an n x n box; the speed
-// scales as 1 / n (Mach proportional to dx) and the step count as n^2.
-template <typename T> double taylor_green_error(Collision collision, int n) {
+struct Decayed {
+  std::vector<double> ux, uy; // the lattice's velocity, node (i, j) at i + n j
+  double error;               // relative L2 velocity error against the exact decay
+  double speed;               // the exact peak speed at the end
+};
+
+// The vortex at t = 2 decay times 1 / (2 nu k^2) on an n x n box; the speed scales as 1 / n
+// (Mach proportional to dx) and the step count as n^2.
+template <typename T> Decayed taylor_green(Collision collision, int n) {
   LatticeParams p;
   p.nx = n;
   p.ny = n;
@@ -35,6 +43,7 @@ template <typename T> double taylor_green_error(Collision collision, int n) {
   const int steps = static_cast<int>(std::lround(2.0 / (2.0 * nu * k * k)));
   lat.step(steps);
   const double decay = std::exp(-2.0 * nu * k * k * steps);
+  Decayed d;
   double num = 0.0, den = 0.0;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -42,10 +51,18 @@ template <typename T> double taylor_green_error(Collision collision, int n) {
       const double ux = -u0 * std::cos(k * x) * std::sin(k * y) * decay;
       const double uy = u0 * std::sin(k * x) * std::cos(k * y) * decay;
       const auto u = lat.velocity(i, j);
+      d.ux.push_back(u[0]);
+      d.uy.push_back(u[1]);
       num += (u[0] - ux) * (u[0] - ux) + (u[1] - uy) * (u[1] - uy);
       den += ux * ux + uy * uy;
     }
-  return std::sqrt(num / den);
+  d.error = std::sqrt(num / den);
+  d.speed = u0 * decay;
+  return d;
+}
+
+template <typename T> double taylor_green_error(Collision collision, int n) {
+  return taylor_green<T>(collision, n).error;
 }
 
 template <typename T> void expect_second_order(Collision collision, const char* name) {
@@ -70,11 +87,19 @@ TEST(TaylorGreen, TrtDiffusiveScalingSecondOrder) {
 }
 
 TEST(TaylorGreen, FloatBuildMatchesDouble) {
-  // The float kernels are the same code: at n = 32 they agree with double to float resolution.
-  const double ed = taylor_green_error<double>(Collision::Bgk, 32);
-  const double ef = taylor_green_error<float>(Collision::Bgk, 32);
-  std::printf("Taylor-Green n=32 error double %.4e, float %.4e\n", ed, ef);
-  EXPECT_NEAR(ef, ed, 0.05 * ed) << "float error must be within 5 % of the double error";
+  // The float kernels are the same code: at n = 32 the two fields agree node by node to the
+  // float populations' resolution, far inside the scheme's own error (it compared only the two
+  // error norms, which a field off by 3e-4 of the speed would have passed; measured 3.5e-5).
+  const Decayed d = taylor_green<double>(Collision::Bgk, 32);
+  const Decayed f = taylor_green<float>(Collision::Bgk, 32);
+  double most = 0.0;
+  for (std::size_t k = 0; k < d.ux.size(); ++k)
+    most = std::max({most, std::abs(f.ux[k] - d.ux[k]), std::abs(f.uy[k] - d.uy[k])});
+  std::printf("Taylor-Green n=32 error double %.4e, float %.4e; largest node difference %.3e of "
+              "the speed\n",
+              d.error, f.error, most / d.speed);
+  EXPECT_LT(most, 2e-4 * d.speed) << "float and double fields within 2e-4 of the speed";
+  EXPECT_NEAR(f.error, d.error, 0.05 * d.error) << "float error within 5 % of the double error";
 }
 
 } // namespace
