@@ -31,7 +31,7 @@ DETECTORS = [
     ("lbm_mach_limit", "lbm_solver", 2, ["lattice Mach number", "exceeds the limit 0.1"]),
     ("lbm_max_mach_stop", "lbm_solver", 1, ["Mach number past the limit", "(limit 0.2)",
                                             "lower the velocity or raise tau"]),
-    ("lbm_density_not_positive", "lbm_solver", 1, ["density is not positive"]),
+    ("lbm_pressure_side_vacuum", "lbm_solver", 1, ["Mach number past the limit", "step 1:"]),
     ("lbm_density_nan", "lbm_solver", 1, ["would overflow the density", "lower the injection rate"]),
     ("lbm_disc_left_domain", "lbm_solver", 1, ["disc 0 left the lattice",
                                                "lower the particle's speed"]),

@@ -50,11 +50,67 @@ template <typename T> void Lattice<T>::apply_periodic() {
   }
 }
 
-// The sides that are not periodic, in turn: where two write the same corner slot (a diagonal
-// leaving a corner node), the later one's value stands.
+// The sides that are not periodic, in turn: pressure sides last, since their nodes read what the
+// others wrote into their ghosts (and where two write the same corner slot, a diagonal leaving a
+// corner node, the later one's value stands).
 template <typename T> void Lattice<T>::apply_sides() {
-  for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top})
-    if (sides_[static_cast<int>(side)].kind != BoundaryKind::Periodic) apply_side(side);
+  for (const bool pressure : {false, true})
+    for (Side side : {Side::Left, Side::Right, Side::Bottom, Side::Top}) {
+      const BoundaryKind kind = sides_[static_cast<int>(side)].kind;
+      if (kind != BoundaryKind::Periodic && (kind == BoundaryKind::Pressure) == pressure)
+        apply_side(side);
+    }
+}
+
+// A pressure side's node by Zou & He (1997): the populations that will arrive at x_f from the
+// ghost next step are set from those that will arrive from the fluid, f_a(x_f, t+1) =
+// f*_a(x_f - e_a, t), so that the node has the density rho_node and no tangential velocity; the
+// non-equilibrium parts of each unknown and its opposite are equal (bounce-back of the
+// non-equilibrium), the tangential momentum corrected. Unlike anti-bounce-back it keeps the
+// viscous stress of a flow sheared along the side: plane Couette between two pressure sides had a
+// cross-flow of 13-15 % of the wall speed at every resolution, and a pressure-driven channel's
+// profile was 5.4 % off at every one. Returns false, writing nothing, where a population it needs
+// is not there: a neighbour that is not fluid (a disc's links may be writing its slots now), or
+// a corner shared with another pressure side, whose ghost is not written before this one.
+template <typename T>
+bool Lattice<T>::zou_he_node(Side side, int i, int j, double rho_node, T* const* fa) {
+  using namespace d2q9;
+  const SideGeometry n = side_normal(side);
+  const int tx = -n.ny, ty = n.nx;     // a tangent
+  auto side_of = [&](int si, int sj) { // the side whose ghost (si, sj) is
+    return sj < 0 ? Side::Bottom : sj >= ny_ ? Side::Top : si < 0 ? Side::Left : Side::Right;
+  };
+  double arriving[q];
+  for (int a = 0; a < q; ++a) {
+    if (ex[a] * n.nx + ey[a] * n.ny < 0) continue; // from the ghost: unknown
+    const int si = i - ex[a], sj = j - ey[a];
+    const bool inside = si >= 0 && si < nx_ && sj >= 0 && sj < ny_;
+    if (inside ? kind_[index(si, sj)] != static_cast<std::uint8_t>(NodeKind::Fluid)
+               : sides_[static_cast<int>(side_of(si, sj))].kind == BoundaryKind::Pressure)
+      return false;
+    arriving[a] = fa[a][index(si, sj)];
+  }
+  // Mass and normal momentum of the arrivals: rho u.n = sum_0 + 2 sum_out - rho.
+  double along = 0.0, out = 0.0, f_t = 0.0;
+  for (int a = 0; a < q; ++a) {
+    const int en = ex[a] * n.nx + ey[a] * n.ny;
+    if (en == 0) {
+      along += arriving[a];
+      f_t += 0.5 * (ex[a] * tx + ey[a] * ty) * arriving[a];
+    } else if (en > 0) {
+      out += arriving[a];
+    }
+  }
+  const double un = (along + 2.0 * out) / rho_node - 1.0; // along the outward normal
+  for (int b = 1; b < q; ++b) {
+    if (ex[b] * n.nx + ey[b] * n.ny != -1) continue;
+    const int o = opposite[b];
+    const double eun = (ex[b] * n.nx + ey[b] * n.ny) * un; // e_b . u, u = un n
+    const double et = ex[b] * tx + ey[b] * ty;
+    const double value = arriving[o] + 6.0 * w[b] * rho_node * eun - et * f_t;
+    fa[b][index(i - ex[b], j - ey[b])] = T(value);
+  }
+  return true;
 }
 
 template <typename T> void Lattice<T>::apply_side(Side side) {
@@ -93,16 +149,30 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
     if (needs_moments) node_moments(fa, xf, rho, ux, uy);
     double uwx = b.velocity[0], uwy = b.velocity[1];
     if (b.kind == BoundaryKind::Pressure) {
-      // Wall velocity extrapolated from the two nodes next to the boundary.
+      // Wall velocity extrapolated from the two nodes next to the boundary (for the fallback).
       const std::size_t xff = index(i - n.nx, j - n.ny);
       uwx = ux;
       uwy = uy;
+      // zou_he_node sets the density on the node, half a node in from the side: it is given the
+      // side's carried in along the gradient of the second and third nodes. Measured on that
+      // of the first and second, the node fed back on itself and the channel below oscillated
+      // (at 0.4 of the half node it was steady); with no shift the pressure sat on the node (a
+      // channel's gradient L / (L - dx) of the nominal).
+      double rho_node = b.rho;
       if (kind_[xff] == static_cast<std::uint8_t>(NodeKind::Fluid)) {
         double rho2, ux2, uy2;
         node_moments(fa, xff, rho2, ux2, uy2);
         uwx = 1.5 * ux - 0.5 * ux2;
         uwy = 1.5 * uy - 0.5 * uy2;
+        const int i3 = i - 2 * n.nx, j3 = j - 2 * n.ny;
+        if (i3 >= 0 && i3 < nx_ && j3 >= 0 && j3 < ny_ &&
+            kind_[index(i3, j3)] == static_cast<std::uint8_t>(NodeKind::Fluid)) {
+          double rho3, ux3, uy3;
+          node_moments(fa, index(i3, j3), rho3, ux3, uy3);
+          rho_node = b.rho - 0.5 * (rho2 - rho3);
+        }
       }
+      if (zou_he_node(side, i, j, rho_node, fa)) continue;
     }
     for (int a = 1; a < q; ++a) {
       if (ex[a] * n.nx + ey[a] * n.ny != 1) continue;
@@ -110,8 +180,8 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
       const T f_in = fa[a][xf];
       T f_out;
       if (b.kind == BoundaryKind::Pressure) {
-        // Anti-bounce-back (Ginzburg, Verhaeghe & d'Humieres 2008): the symmetric equilibrium at
-        // the prescribed density fixes the pressure.
+        // Where zou_he_node cannot: anti-bounce-back (Ginzburg, Verhaeghe & d'Humieres 2008),
+        // the symmetric equilibrium at the prescribed density fixing the pressure.
         const double eu = ex[a] * uwx + ey[a] * uwy;
         const double feq_sym = w[a] * b.rho * (1.0 + 4.5 * eu * eu - 1.5 * (uwx * uwx + uwy * uwy));
         f_out = T(2.0 * feq_sym) - f_in;

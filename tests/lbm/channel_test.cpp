@@ -116,10 +116,9 @@ TEST(Couette, ExactToRoundOff) {
 TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
   // Constant-pressure bottom and top (anti-bounce-back), walls left and right: plane Poiseuille
   // flow with u_max = (Delta p / L) W^2 / (8 rho nu). Reference: REFERENCES.md, Poiseuille; 1 %
-  // tolerance (the density varies by 0.6 % along the channel). Plain anti-bounce-back misses the
-  // viscous stress of the sheared flow at the sides (the library README's known limitation of
-  // Pressure): at this length it is within 0.14 %, at 32 nodes 11 % off (partly the entrance
-  // length) and at 128 1.2 %, and 3.5 % at tau = 0.8 for W = 16.
+  // tolerance (the density varies by 0.6 % along the channel). Measured 0.18 % here, 0.73 % at
+  // 32 nodes long (partly the entrance length) and 0.046 % at 128; by anti-bounce-back, which
+  // missed the viscous stress of the sheared flow at the sides, 0.14, 11 and 1.2 %.
   LatticeParams p;
   p.nx = 16;
   p.ny = 64;
@@ -147,6 +146,86 @@ TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
   const double error = std::sqrt(num / den);
   std::printf("pressure-driven channel: L2 error of the mid-channel profile %.3e\n", error);
   EXPECT_LT(error, 0.01) << "parabolic profile within 1 % (L2)";
+}
+
+// Plane Couette flow between two sides at the same pressure: the side must keep the shear along
+// it. By anti-bounce-back, which set the pair's viscous stress to zero there, a cross-flow of
+// 13-15 % of the wall speed stood at every resolution; Zou & He's node keeps it (measured 1e-9 of
+// the wall speed at 32 nodes across, round-off with periodic ends).
+TEST(PressureSides, KeepTheShearAlongThem) {
+  LatticeParams p;
+  p.nx = 64;
+  p.ny = 32;
+  p.collision = Collision::Trt;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  const double u_wall = 0.01;
+  lat.set_boundary(Side::Left, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Bottom, SideBoundary{BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, SideBoundary{BoundaryKind::Wall, {u_wall, 0.0}});
+  lat.step(20000); // 6 viscous times H^2 / nu
+  double num = 0.0, den = 0.0, cross = 0.0;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) {
+      const auto u = lat.velocity(i, j);
+      const double exact = u_wall * (j + 0.5) / p.ny;
+      num += (u[0] - exact) * (u[0] - exact) + u[1] * u[1];
+      den += exact * exact;
+      cross = std::max(cross, std::abs(u[1]));
+    }
+  std::printf("Couette between pressure sides: L2 error %.3e, largest cross-flow %.3e of U\n",
+              std::sqrt(num / den), cross / u_wall);
+  EXPECT_LT(std::sqrt(num / den), 1e-6);
+  EXPECT_LT(cross, 1e-6 * u_wall);
+}
+
+// A channel driven by two pressure sides at a lattice Mach number of 1e-3: the pressure sits on
+// the sides (halfway, as the walls do) and the profile converges at second order. By
+// anti-bounce-back the profile was 5.4 % off at every resolution; by Zou & He's node alone, with
+// the pressure on the first node, the gradient was L / (L - dx) of the nominal (first order).
+double pressure_channel_error(int h, double& gradient_ratio) {
+  LatticeParams p;
+  p.nx = 2 * h;
+  p.ny = h;
+  p.collision = Collision::Trt;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  const double nu = (p.tau - 0.5) / 3.0, u_max = 1e-3;
+  const double gradient = 8.0 * nu * u_max / (h * h); // -dp/dx
+  const double drho = gradient * p.nx / hf::lbm::d2q9::cs2;
+  lat.set_boundary(Side::Left, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0 + drho});
+  lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Bottom, SideBoundary{BoundaryKind::Wall});
+  lat.set_boundary(Side::Top, SideBoundary{BoundaryKind::Wall});
+  lat.step(static_cast<int>(8.0 * h * h / nu)); // 8 viscous times
+  const int mid = h;
+  const double measured =
+      hf::lbm::d2q9::cs2 * (lat.density(h / 2, h / 2) - lat.density(3 * h / 2, h / 2)) / h;
+  gradient_ratio = measured / gradient;
+  double num = 0.0, den = 0.0;
+  for (int j = 0; j < h; ++j) {
+    const double y = j + 0.5;
+    const double exact = gradient / (2.0 * lat.density(mid, j) * nu) * y * (h - y);
+    const double u = lat.velocity(mid, j)[0];
+    num += (u - exact) * (u - exact);
+    den += exact * exact;
+  }
+  return std::sqrt(num / den);
+}
+
+TEST(PressureSides, DriveAChannelAtSecondOrder) {
+  double r8, r16, r32;
+  const double e8 = pressure_channel_error(8, r8), e16 = pressure_channel_error(16, r16),
+               e32 = pressure_channel_error(32, r32);
+  std::printf("pressure-driven channel: L2 errors %.3e %.3e %.3e (orders %.2f %.2f), gradient / "
+              "nominal %.6f %.6f %.6f\n",
+              e8, e16, e32, std::log2(e8 / e16), std::log2(e16 / e32), r8, r16, r32);
+  // Reference: REFERENCES.md, Poiseuille; second order as the walls give it (measured 2.14 and
+  // 2.07 from 8 to 32 nodes across, the gradient within 4e-4 of the nominal).
+  EXPECT_GE(std::log2(e16 / e32), 1.9);
+  EXPECT_LT(e32, 2e-3);
+  for (const double r : {r8, r16, r32}) EXPECT_NEAR(r, 1.0, 1e-3);
 }
 
 } // namespace
