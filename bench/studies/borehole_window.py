@@ -46,10 +46,10 @@ def measures(run_dir, name):
 
 def last_error(text):
     """What stopped a run, short: the lattice's Mach number where it names one."""
-    mach = re.findall(r"Mach = ([0-9.]+) \(limit", text)
-    if mach:
-        return "the lattice's Mach number reached %s" % mach[-1]
     lines = [line for line in text.splitlines() if "unstable" in line or "run failed" in line]
+    mach = re.findall(r"Mach = ([0-9.]+) \(limit", lines[-1]) if lines else []
+    if mach:  # on the line that stopped the run, not the set-up's printout
+        return "the lattice's Mach number reached %s" % mach[-1]
     return lines[-1].strip() if lines else "failed"
 
 

@@ -114,7 +114,7 @@ TEST(Couette, ExactToRoundOff) {
 }
 
 TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
-  // Constant-pressure bottom and top (anti-bounce-back), walls left and right: plane Poiseuille
+  // Constant-pressure bottom and top, walls left and right: plane Poiseuille
   // flow with u_max = (Delta p / L) W^2 / (8 rho nu). Reference: REFERENCES.md, Poiseuille; 1 %
   // tolerance (the density varies by 0.6 % along the channel). Measured 0.18 % here, 0.73 % at
   // 32 nodes long (partly the entrance length) and 0.046 % at 128; by anti-bounce-back, which

@@ -51,7 +51,8 @@ enum class BoundaryKind : std::uint8_t {
   Periodic, // paired: left with right, bottom with top
   Wall,     // halfway bounce-back, moving with `velocity` (its tangential part drives the fluid)
   Velocity, // velocity inlet by bounce-back with the inlet velocity (Ladd's moving-wall term)
-  Pressure  // constant pressure (density `rho`) by anti-bounce-back
+  Pressure  // constant pressure (density `rho`) on the side, by Zou & He's node
+            // (side_boundaries.cpp)
 };
 
 enum class Profile : std::uint8_t { Uniform, Parabolic };
