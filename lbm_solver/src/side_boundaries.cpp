@@ -64,16 +64,20 @@ template <typename T> void Lattice<T>::apply_sides() {
 
 // A pressure side's node by Zou & He (1997): the populations that will arrive at x_f from the
 // ghost next step are set from those that will arrive from the fluid, f_a(x_f, t+1) =
-// f*_a(x_f - e_a, t), so that the node has the density rho_node and no tangential velocity; the
-// non-equilibrium parts of each unknown and its opposite are equal (bounce-back of the
-// non-equilibrium), the tangential momentum corrected. Unlike anti-bounce-back it keeps the
+// f*_a(x_f - e_a, t), so that the node has the density rho_node and the tangential velocity
+// u_t of the next node in (no gradient across the side: set to zero, as Zou & He's channel inlet
+// has it, a uniform oblique flow came out 97 % off at the sides, where anti-bounce-back had it to
+// round-off; the side's extrapolated value instead went unstable); the non-equilibrium parts of
+// each unknown and its opposite are equal (bounce-back of the non-equilibrium), the tangential
+// momentum corrected. Unlike anti-bounce-back it keeps the
 // viscous stress of a flow sheared along the side: plane Couette between two pressure sides had a
 // cross-flow of 13-15 % of the wall speed at every resolution, and a pressure-driven channel's
 // profile was 5.4 % off at every one. Returns false, writing nothing, where a population it needs
 // is not there: a neighbour that is not fluid (a disc's links may be writing its slots now), or
 // a corner shared with another pressure side, whose ghost is not written before this one.
 template <typename T>
-bool Lattice<T>::zou_he_node(Side side, int i, int j, double rho_node, T* const* fa) {
+bool Lattice<T>::zou_he_node(Side side, int i, int j, double rho_node, double ux_in, double uy_in,
+                             T* const* fa) {
   using namespace d2q9;
   const SideGeometry n = side_normal(side);
   const int tx = -n.ny, ty = n.nx;     // a tangent
@@ -102,12 +106,16 @@ bool Lattice<T>::zou_he_node(Side side, int i, int j, double rho_node, T* const*
     }
   }
   const double un = (along + 2.0 * out) / rho_node - 1.0; // along the outward normal
+  const double ut = ux_in * tx + uy_in * ty;
   for (int b = 1; b < q; ++b) {
     if (ex[b] * n.nx + ey[b] * n.ny != -1) continue;
     const int o = opposite[b];
-    const double eun = (ex[b] * n.nx + ey[b] * n.ny) * un; // e_b . u, u = un n
+    const double eun = (ex[b] * n.nx + ey[b] * n.ny) * un; // the normal part of e_b . u
     const double et = ex[b] * tx + ey[b] * ty;
-    const double value = arriving[o] + 6.0 * w[b] * rho_node * eun - et * f_t;
+    // 6 w_b rho (e_b . u) for the diagonals' tangential part is rho u_t / 6; with the correction
+    // of the tangential momentum, -(e_b . t) (f_t - rho u_t / 3), it makes rho u_t / 2.
+    const double value =
+        arriving[o] + 6.0 * w[b] * rho_node * eun - et * f_t + 0.5 * et * rho_node * ut;
     fa[b][index(i - ex[b], j - ey[b])] = T(value);
   }
   return true;
@@ -158,9 +166,9 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
       // of the first and second, the node fed back on itself and the channel below oscillated
       // (at 0.4 of the half node it was steady); with no shift the pressure sat on the node (a
       // channel's gradient L / (L - dx) of the nominal).
-      double rho_node = b.rho;
+      double rho_node = b.rho, ux2 = 0.0, uy2 = 0.0;
       if (kind_[xff] == static_cast<std::uint8_t>(NodeKind::Fluid)) {
-        double rho2, ux2, uy2;
+        double rho2;
         node_moments(fa, xff, rho2, ux2, uy2);
         uwx = 1.5 * ux - 0.5 * ux2;
         uwy = 1.5 * uy - 0.5 * uy2;
@@ -172,7 +180,8 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
           rho_node = b.rho - 0.5 * (rho2 - rho3);
         }
       }
-      if (zou_he_node(side, i, j, rho_node, fa)) continue;
+      // (zou_he_node needs x_ff: where it is not fluid it writes nothing.)
+      if (zou_he_node(side, i, j, rho_node, ux2, uy2, fa)) continue;
     }
     for (int a = 1; a < q; ++a) {
       if (ex[a] * n.nx + ey[a] * n.ny != 1) continue;

@@ -354,6 +354,9 @@ void CoupledRun::handshake() {
       r = endpoint_->receive(millis(left), [this] { check_children(); });
     } catch (const cp::TimeoutError&) {
       throw too_late(); // the deadline passed inside the wait
+    } catch (const cp::ProtocolError& e) {
+      failed_role_ = e.peer; // the sender, not told to finish
+      throw;
     }
     // The endpoint hears no other role (kRoles).
     if (r.message.type != MessageType::Hello || r.message.is_reply() || hellos.count(r.role)) {
@@ -393,7 +396,7 @@ void CoupledRun::configure() {
     std::string overrides;
     for (const auto& o : case_.overrides()) overrides += o + "\n";
     if (!overrides.empty()) m.set("overrides", overrides);
-    m.set("case_name", std::filesystem::absolute(case_.name()).lexically_normal().string());
+    m.set("case_name", cfg_.case_path);
     m.set("run_dir", cfg_.run_dir);
     // In the serial scheme a solver waits while the other computes a window; PROTOCOL.md takes
     // up to 1e6 s, which a step_deadline above 499995 s would pass.
@@ -527,6 +530,9 @@ void CoupledRun::window_parallel(std::int64_t k) {
       failed_role_ = ex[0] > 0 ? "dem" : "lbm";
       throw RunError(std::string(e.what()) + " " + where() + " (waiting for the " + failed_role_ +
                      "; raise [coupling] step_deadline if it is only slow)");
+    } catch (const cp::ProtocolError& e) {
+      failed_role_ = e.peer; // the sender, not told to finish; VersionError too
+      throw;
     }
     const int i = r.role == "lbm" ? 0 : 1;
     if (ex[i] > 0) refuse(r.role, "sent a second message in one window");

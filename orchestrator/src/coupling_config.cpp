@@ -3,6 +3,7 @@
 #include "hf/errors.hpp"
 #include "hf/output_schema.hpp"
 #include "hf/utf8.hpp"
+#include <filesystem>
 #include <sstream>
 
 namespace hf::orch {
@@ -86,8 +87,10 @@ CouplingConfig read_coupling(const CaseFile& c, const std::string& program_dir) 
   if (cfg.dem_command.empty()) cfg.dem_command = {program_dir + "/dem_solver"};
   if (cfg.lbm_command.empty()) cfg.lbm_command = {program_dir + "/lbm_solver"};
   cfg.run_dir = run_folder(c);
-  // CONFIG carries both paths to the solvers as metadata, which is UTF-8 (PROTOCOL.md section 5).
-  for (const std::string& path : {c.name(), cfg.run_dir})
+  // CONFIG carries both paths to the solvers as metadata, which is UTF-8 (PROTOCOL.md section 5):
+  // as they go, absolute (a relative case name in a folder whose name is not UTF-8 passed).
+  cfg.case_path = std::filesystem::absolute(c.name()).lexically_normal().string();
+  for (const std::string& path : {cfg.case_path, cfg.run_dir})
     if (invalid_utf8_at(path) != std::string::npos)
       throw UsageError(valid_utf8(path) +
                        ": the solvers are sent this path, and the protocol takes UTF-8 text "

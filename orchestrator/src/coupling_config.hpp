@@ -19,6 +19,7 @@ struct CouplingConfig {
   std::string endpoint;
   std::vector<std::string> dem_command, lbm_command;
   std::string run_dir;
+  std::string case_path; // the case file's absolute path, as CONFIG sends it
   double output_interval = 0;
 };
 

@@ -717,12 +717,16 @@ class CoupledKeys(unittest.TestCase):
             path = os.path.join(folder, b"case.toml")
             with open(path, "wb") as f:
                 f.write(read(case("settling_disc", "case.toml")).encode())
-            p = subprocess.run([os.fsencode(exe("orchestrator")), path, b"--check"],
-                               capture_output=True, timeout=120)
-            err = p.stderr.decode("utf-8")  # the message is UTF-8 too
-            self.assertEqual(p.returncode, 2, err)
-            self.assertIn("caf\ufffd/case.toml: the solvers are sent this path", err)
-            self.assertNotIn("lbm is ", err)  # refused before the handshake
+            # Given whole, and relative from inside the folder (that passed, the path being
+            # checked before it was made absolute).
+            for args, cwd in (([path], None), ([b"case.toml", b"--set", b"output.folder=" +
+                                                os.path.join(os.fsencode(d), b"out")], folder)):
+                p = subprocess.run([os.fsencode(exe("orchestrator"))] + args + [b"--check"],
+                                   capture_output=True, timeout=120, cwd=cwd)
+                err = p.stderr.decode("utf-8")  # the message is UTF-8 too
+                self.assertEqual(p.returncode, 2, err)
+                self.assertIn("caf\ufffd/case.toml: the solvers are sent this path", err)
+                self.assertNotIn("lbm is ", err)  # refused before the handshake
 
     def test_an_end_time_past_any_window_count_is_refused_with_its_place(self):
         # It was refused naming no file, line or --set.

@@ -180,6 +180,36 @@ TEST(PressureSides, KeepTheShearAlongThem) {
   EXPECT_LT(cross, 1e-6 * u_wall);
 }
 
+// A uniform flow leaving obliquely through two pressure sides, from two inlets: exact in the
+// scheme. With no velocity along the side, as Zou & He's channel inlet sets it, it came out 97 %
+// off at the sides (anti-bounce-back had it to round-off); the next node's tangential velocity
+// keeps it (measured 1e-13 of the speed).
+TEST(PressureSides, LetAnObliqueFlowThrough) {
+  LatticeParams p;
+  p.nx = 32;
+  p.ny = 32;
+  p.collision = Collision::Trt;
+  p.tau = 0.8;
+  Lattice<double> lat(p);
+  const double u = 0.01, v = 0.006;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) lat.set_node_equilibrium(i, j, 1.0, u, v);
+  lat.set_boundary(Side::Left, {BoundaryKind::Velocity, {u, v}});
+  lat.set_boundary(Side::Bottom, {BoundaryKind::Velocity, {u, v}});
+  lat.set_boundary(Side::Right, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.set_boundary(Side::Top, {BoundaryKind::Pressure, {0.0, 0.0}, Profile::Uniform, 1.0});
+  lat.step(4000);
+  double most = 0.0;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) {
+      const auto w = lat.velocity(i, j);
+      most = std::max(most, std::hypot(w[0] - u, w[1] - v));
+    }
+  std::printf("oblique flow through pressure sides: largest error %.3e of the speed\n",
+              most / std::hypot(u, v));
+  EXPECT_LT(most, 1e-9 * std::hypot(u, v));
+}
+
 // A channel driven by two pressure sides at a lattice Mach number of 1e-3: the pressure sits on
 // the sides (halfway, as the walls do) and the profile converges at second order. By
 // anti-bounce-back the profile was 5.4 % off at every resolution; by Zou & He's node alone, with

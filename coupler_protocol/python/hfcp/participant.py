@@ -178,7 +178,7 @@ def run_participant(p, endpoint):
                 ep.send(r)
             elif m.type == OUTPUT:
                 require("ready", m)
-                grid = p.output(m.window, m.number("t"), int(m.text("output_index")))
+                grid = p.output(m.window, m.number("t"), m.integer("output_index"))
                 ep.send(Message(OUTPUT, reply=True, window=m.window,
                                 meta={"xdmf": grid} if grid else {}))
             elif m.type == CHECKPOINT:

@@ -228,7 +228,8 @@ private:
   void apply_periodic();                                   // side_boundaries.cpp
   void apply_sides();                                      // side_boundaries.cpp
   void apply_side(Side side);                              // side_boundaries.cpp
-  bool zou_he_node(Side side, int i, int j, double rho_node, T* const* fa); // side_boundaries.cpp
+  bool zou_he_node(Side side, int i, int j, double rho_node, double ux_in, double uy_in,
+                   T* const* fa);                          // side_boundaries.cpp
   void stream_collide();                                   // stream_collide.cpp
   bool compact_eligible() const;                           // compact_steps.cpp
   void build_compact();                                    // compact_steps.cpp
