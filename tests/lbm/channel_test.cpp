@@ -116,8 +116,8 @@ TEST(Couette, ExactToRoundOff) {
 TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
   // Constant-pressure bottom and top, walls left and right: plane Poiseuille
   // flow with u_max = (Delta p / L) W^2 / (8 rho nu). Reference: REFERENCES.md, Poiseuille; 1 %
-  // tolerance (the density varies by 0.6 % along the channel). Measured 0.18 % here, 0.73 % at
-  // 32 nodes long (partly the entrance length) and 0.046 % at 128; by anti-bounce-back, which
+  // tolerance (the density varies by 0.6 % along the channel). Measured 0.19 % here, 0.74 % at
+  // 32 nodes long (partly the entrance length) and 0.047 % at 128; by anti-bounce-back, which
   // missed the viscous stress of the sheared flow at the sides, 0.14, 11 and 1.2 %.
   LatticeParams p;
   p.nx = 16;
@@ -150,7 +150,7 @@ TEST(PressureDrivenChannel, VerticalPressureSidesGiveParabola) {
 
 // Plane Couette flow between two sides at the same pressure: the side must keep the shear along
 // it. By anti-bounce-back, which set the pair's viscous stress to zero there, a cross-flow of
-// 13-15 % of the wall speed stood at every resolution; Zou & He's node keeps it (measured 1e-9 of
+// 13-15 % of the wall speed stood at every resolution; Zou & He's node keeps it (measured 6e-10 of
 // the wall speed at 32 nodes across, round-off with periodic ends).
 TEST(PressureSides, KeepTheShearAlongThem) {
   LatticeParams p;
@@ -251,8 +251,8 @@ TEST(PressureSides, DriveAChannelAtSecondOrder) {
   std::printf("pressure-driven channel: L2 errors %.3e %.3e %.3e (orders %.2f %.2f), gradient / "
               "nominal %.6f %.6f %.6f\n",
               e8, e16, e32, std::log2(e8 / e16), std::log2(e16 / e32), r8, r16, r32);
-  // Reference: REFERENCES.md, Poiseuille; second order as the walls give it (measured 2.14 and
-  // 2.07 from 8 to 32 nodes across, the gradient within 4e-4 of the nominal).
+  // Reference: REFERENCES.md, Poiseuille; second order as the walls give it (measured 2.15 and
+  // 2.07 from 8 to 32 nodes across, the gradient within 3e-4 of the nominal).
   EXPECT_GE(std::log2(e16 / e32), 1.9);
   EXPECT_LT(e32, 2e-3);
   for (const double r : {r8, r16, r32}) EXPECT_NEAR(r, 1.0, 1e-3);
