@@ -167,8 +167,9 @@ TEST(BondBreakage, BendingBreaksInTension) {
   EXPECT_NEAR(e.energy, stored_energy(pull.bond, e), 1e-15);
 }
 
-// Once broken, a pair pressed together interacts by ordinary contact.
-TEST(BondBreakage, BrokenPairTurnsIntoContact) {
+// Two touching discs bonded, one pressed into the other and sheared (both held), in steps of dt
+// (0: the stable one), until the bond breaks in shear.
+System pressed_and_sheared(double dt) {
   Particles p;
   p.add(0.0, 0.0, 1.0, 1.0);
   p.add(2.0, 0.0, 1.0, 1.0);
@@ -181,8 +182,16 @@ TEST(BondBreakage, BrokenPairTurnsIntoContact) {
   bp.modulus = 1.0e4;
   bp.tensile_strength = 1e3;
   bp.shear_strength = 1.0;
-  System sys(std::move(p), law);
+  SimulationParams prm;
+  prm.time_step = dt;
+  System sys(std::move(p), law, prm);
   sys.bond_close_pairs(bp, 1e-6);
+  return sys;
+}
+
+// Once broken, a pair pressed together interacts by ordinary contact.
+TEST(BondBreakage, BrokenPairTurnsIntoContact) {
+  System sys = pressed_and_sheared(0.0);
   while (sys.bonds().size() == 1 && sys.step_count() < 100000) sys.step();
   ASSERT_TRUE(sys.bonds().empty());
   EXPECT_EQ(sys.fracture_events()[0].mode, FractureMode::Shear);
@@ -202,22 +211,7 @@ struct CompressedBreak {
 };
 
 CompressedBreak break_in_compression(double dt) {
-  Particles p;
-  p.add(0.0, 0.0, 1.0, 1.0);
-  p.add(2.0, 0.0, 1.0, 1.0);
-  p.fixed[0] = p.fixed[1] = kFixAll;
-  p.vx[1] = -0.2; // presses the pair
-  p.vy[1] = 0.5;  // and shears the bond
-  ContactLaw law;
-  law.kn = 1.0e4;
-  BondParams bp;
-  bp.modulus = 1.0e4;
-  bp.tensile_strength = 1e3;
-  bp.shear_strength = 1.0;
-  SimulationParams prm;
-  prm.time_step = dt;
-  System sys(std::move(p), law, prm);
-  sys.bond_close_pairs(bp, 1e-6);
+  System sys = pressed_and_sheared(dt);
   double before = sys.energy().balance();
   while (sys.step_count() < 1000000) {
     sys.step();

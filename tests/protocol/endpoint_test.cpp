@@ -65,16 +65,25 @@ TEST(Deadline, SendToAnUnknownRoleFailsAtOnce) {
   EXPECT_THROW(orch.send("dem", make_message(MessageType::Finish)), ProtocolError);
 }
 
+namespace {
+// A peer of routing id `id` that has sent 7 bytes no message has.
+zmq::socket_t sending_garbage(zmq::context_t& ctx, const std::string& id,
+                              const std::string& endpoint) {
+  zmq::socket_t s(ctx, zmq::socket_type::dealer);
+  s.set(zmq::sockopt::routing_id, id);
+  s.set(zmq::sockopt::linger, 0);
+  s.connect(endpoint);
+  s.send(zmq::buffer(std::string("garbage")), zmq::send_flags::none);
+  return s;
+}
+} // namespace
+
 // On a tcp:// endpoint anyone may connect: a stray peer's garbage ended the run, where its valid
 // HELLO was only refused.
 TEST(Endpoint, APeerOfNoKnownRoleIsAnsweredAndNotHeard) {
   OrchestratorEndpoint orch("tcp://127.0.0.1:0", {"dem", "lbm"});
   zmq::context_t ctx(1);
-  zmq::socket_t stray(ctx, zmq::socket_type::dealer);
-  stray.set(zmq::sockopt::routing_id, "xyz");
-  stray.set(zmq::sockopt::linger, 0);
-  stray.connect(orch.endpoint());
-  stray.send(zmq::buffer(std::string("garbage")), zmq::send_flags::none);
+  zmq::socket_t stray = sending_garbage(ctx, "xyz", orch.endpoint());
   SolverEndpoint dem(orch.endpoint(), "dem");
   std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the stray's frame comes first
   dem.send(make_message(MessageType::Hello));
@@ -94,11 +103,7 @@ TEST(Endpoint, APeerOfNoKnownRoleIsAnsweredAndNotHeard) {
 TEST(Endpoint, ABadMessageNamesItsSender) {
   OrchestratorEndpoint orch("tcp://127.0.0.1:0", {"dem", "lbm"});
   zmq::context_t ctx(1);
-  zmq::socket_t dem(ctx, zmq::socket_type::dealer);
-  dem.set(zmq::sockopt::routing_id, "dem");
-  dem.set(zmq::sockopt::linger, 0);
-  dem.connect(orch.endpoint());
-  dem.send(zmq::buffer(std::string("garbage")), zmq::send_flags::none);
+  zmq::socket_t dem = sending_garbage(ctx, "dem", orch.endpoint());
   try {
     orch.receive_from("lbm", Millis(2000));
     ADD_FAILURE() << "garbage accepted";
