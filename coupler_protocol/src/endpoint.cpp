@@ -124,16 +124,19 @@ void OrchestratorEndpoint::send_encoded(const std::string& role, std::vector<zmq
 Received OrchestratorEndpoint::receive_frames(Millis timeout, const std::function<void()>& idle) {
   const auto deadline = Clock::now() + timeout;
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
-  for (;;) {
+  auto wait_readable = [&] {
     for (;;) {
       const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
       if (left.count() <= 0)
         throw TimeoutError("no message from any solver within " + std::to_string(timeout.count()) +
                            " ms");
       poll_once(item, std::min(left, kPollSlice));
-      if (item.revents & ZMQ_POLLIN) break;
+      if (item.revents & ZMQ_POLLIN) return;
       if (idle) idle();
     }
+  };
+  for (;;) {
+    wait_readable();
     std::vector<zmq::message_t> frames;
     zmq::message_t id;
     if (!socket_.recv(id, zmq::recv_flags::dontwait))

@@ -62,19 +62,20 @@ template <typename T> void Lattice<T>::apply_sides() {
     }
 }
 
-// A pressure side's node by Zou & He (1997): the populations that will arrive at x_f from the
+// A pressure side's node by Zou & He (1997). The populations that will arrive at x_f from the
 // ghost next step are set from those that will arrive from the fluid, f_a(x_f, t+1) =
-// f*_a(x_f - e_a, t), so that the node has the density rho_node and the tangential velocity
-// u_t of the next node in (no gradient across the side: set to zero, as Zou & He's channel inlet
-// has it, a uniform oblique flow came out 97 % off at the sides, where anti-bounce-back had it to
-// round-off; the side's extrapolated value instead went unstable); the non-equilibrium parts of
-// each unknown and its opposite are equal (bounce-back of the non-equilibrium), the tangential
-// momentum corrected. Unlike anti-bounce-back it keeps the
-// viscous stress of a flow sheared along the side: plane Couette between two pressure sides had a
-// cross-flow of 13-15 % of the wall speed at every resolution, and a pressure-driven channel's
-// profile was 5.4 % off at every one. Returns false, writing nothing, where a population it needs
-// is not there: a neighbour that is not fluid (a disc's links may be writing its slots now), or
-// a corner shared with another pressure side, whose ghost is not written before this one.
+// f*_a(x_f - e_a, t), so that the node has the density rho_node and the velocity along the side
+// (ux_in, uy_in) of the next node in; each unknown's non-equilibrium is its opposite's, and the
+// tangential momentum is corrected.
+// - Unlike anti-bounce-back it keeps the viscous stress of a flow sheared along the side: plane
+//   Couette between two pressure sides had a cross-flow of 13-15 % of the wall speed at every
+//   resolution, and a pressure-driven channel's profile was 5.4 % off at every one.
+// - The velocity along the side: zero, as Zou & He's channel inlet has it, put a uniform oblique
+//   outflow 97 % off at the sides (anti-bounce-back had it to round-off); the side's extrapolated
+//   value went unstable.
+// Returns false, writing nothing, where a population it needs is not there: a neighbour that is
+// not fluid (a disc's links may be writing its slots now), or a corner shared with another
+// pressure side, whose ghost is not written before this one.
 template <typename T>
 bool Lattice<T>::zou_he_node(Side side, int i, int j, double rho_node, double ux_in, double uy_in,
                              T* const* fa) {
@@ -162,10 +163,10 @@ template <typename T> void Lattice<T>::apply_side(Side side) {
       uwx = ux;
       uwy = uy;
       // zou_he_node sets the density on the node, half a node in from the side: it is given the
-      // side's carried in along the gradient of the second and third nodes. Measured on that
-      // of the first and second, the node fed back on itself and the channel below oscillated
-      // (at 0.4 of the half node it was steady); with no shift the pressure sat on the node (a
-      // channel's gradient L / (L - dx) of the nominal).
+      // side's carried in along the gradient of the second and third nodes. Carried along that
+      // of the first and second, the node fed back on itself and a pressure-driven channel
+      // oscillated (at 0.4 of the half node it was steady); with no shift the pressure sat on the
+      // node (the channel's gradient L / (L - dx) of the nominal).
       double rho_node = b.rho, ux2 = 0.0, uy2 = 0.0;
       if (kind_[xff] == static_cast<std::uint8_t>(NodeKind::Fluid)) {
         double rho2;

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <gtest/gtest.h>
 #include <iterator>
-#include <thread>
 #include <unistd.h>
 #include <zmq_addon.hpp>
 
@@ -84,8 +83,9 @@ TEST(Endpoint, APeerOfNoKnownRoleIsAnsweredAndNotHeard) {
   OrchestratorEndpoint orch("tcp://127.0.0.1:0", {"dem", "lbm"});
   zmq::context_t ctx(1);
   zmq::socket_t stray = sending_garbage(ctx, "xyz", orch.endpoint());
+  // The wait hears the stray's frame, answers it and goes on waiting (it ended the wait before).
+  EXPECT_THROW(orch.receive(Millis(1500)), TimeoutError);
   SolverEndpoint dem(orch.endpoint(), "dem");
-  std::this_thread::sleep_for(std::chrono::milliseconds(100)); // the stray's frame comes first
   dem.send(make_message(MessageType::Hello));
   const Received r = orch.receive(Millis(2000));
   EXPECT_EQ(r.role, "dem");
